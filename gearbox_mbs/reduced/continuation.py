@@ -4,9 +4,9 @@ Unknowns y = (X, Ω). Predictor along the unit tangent t (null vector of [∂R/�
 previous one); corrector: Newton on [R(y); tᵀ(y − y_pred)] = 0 (Keller). The step length adapts to the
 number of Newton iterations and is capped so that Ω never advances more than ``max_domega`` per step.
 A fold is where the Ω-component of the tangent changes sign; its location is the vertex of the parabola
-Ω(s) through the three points around the change. Stability comes from Floquet multipliers
-(:mod:`gearbox_mbs.reduced.stability`); a change in the number of real multipliers below −1 marks a
-period doubling, located by linear interpolation of the critical multiplier to −1.
+Ω(s) through the three points around the change (on a two-point branch: from the two tangents). Stability
+comes from Floquet multipliers (:mod:`gearbox_mbs.reduced.stability`); a change in the number of real
+multipliers below −1 marks a period doubling, located by linear interpolation of the critical multiplier to −1.
 """
 
 from __future__ import annotations
@@ -244,11 +244,7 @@ def continue_frc(hb: HarmonicBalance, omega_start: float, omega_end: float, X0=N
     amp = np.array([hb.amplitude(x, measure) for x in Xs])
     # arclength coordinate for fold location
     s = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(np.column_stack([Xs, Om]), axis=0), axis=1))])
-    folds = []
-    for i in range(1, len(Om)):
-        if T_om[i - 1] * T_om[i] < 0:
-            j = min(max(i, 1), len(Om) - 2)
-            folds.append(_parabola_vertex(s[j - 1:j + 2], Om[j - 1:j + 2], amp[j - 1:j + 2], i))
+    folds = _locate_folds(s, Om, amp, T_om)
     stable = mult = None
     pds = []
     if floq is not None:
@@ -321,6 +317,35 @@ def _lam_residual(hb, X, lam, omega, h=1e-7):
 def _most_negative(mu) -> float:
     real = mu[np.abs(mu.imag) < 1e-9 * np.maximum(1, np.abs(mu))].real
     return float(real.min()) if real.size else 0.0
+
+
+def _locate_folds(s, om, amp, t_om) -> list:
+    """Folds where the Ω-component ``t_om`` of the tangent changes sign, ``{omega, amplitude, index}`` each.
+
+    ``s`` arclength [-], ``om`` Ω [-], ``amp`` amplitude [-] of the points. With three or more points: vertex
+    of the parabola through the three points around the change (the first/last three at the branch ends);
+    a two-point branch has no third point: :func:`_fold_between` uses the two tangents instead.
+    """
+    folds = []
+    for i in range(1, len(om)):
+        if t_om[i - 1] * t_om[i] < 0:
+            if len(om) == 2:
+                folds.append(_fold_between(s, om, amp, t_om, i))
+                continue
+            j = min(i, len(om) - 2)
+            folds.append(_parabola_vertex(s[j - 1:j + 2], om[j - 1:j + 2], amp[j - 1:j + 2], i))
+    return folds
+
+
+def _fold_between(s, om, amp, t_om, index) -> dict:
+    """Fold between two points from their tangents: dΩ/ds taken linear in s between t_om[0] and t_om[1]
+    vanishes at w = t0 / (t0 − t1) of the segment; Ω there is the mean of the integrals of that line from
+    either end (exact for a parabola Ω(s)); the amplitude is interpolated linearly with w."""
+    h = float(s[1] - s[0])
+    t0, t1 = float(t_om[0]), float(t_om[1])
+    w = t0 / (t0 - t1)
+    om_f = 0.5 * ((om[0] + 0.5 * t0 * w * h) + (om[1] - 0.5 * t1 * (1.0 - w) * h))
+    return {"omega": float(om_f), "amplitude": float(amp[0] + w * (amp[1] - amp[0])), "index": int(index)}
 
 
 def _parabola_vertex(s, om, amp, index) -> dict:
