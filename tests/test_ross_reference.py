@@ -163,3 +163,33 @@ def test_linearised_newmark_matches_the_spinning_multibody_model():
     for ch in ("gear1.x", "gear1.y", "gear2.y", "mesh_deflection"):
         a, b = nl["channels"][ch][:n][win], li["channels"][ch][:n][win]
         assert np.max(np.abs(a - b)) < 0.01 * np.max(np.abs(b)), ch
+
+
+@pytest.mark.parametrize("varying", [False, True])
+def test_exudyn_linear_superelement_matches_the_numpy_newmark(varying):
+    # the same linearised system integrated two independent ways: Exudyn's own Newmark on the sparse
+    # linear superelement (mesh k(t) − k̄ in its user function, modified Newton to 1e-8) and the
+    # numpy Newmark with a rank-one mesh update; identical β, γ and Δt, so the samples must agree to
+    # the Newton tolerance (1e-8 of the peak with margin: 1e-6), constant and time-varying mesh.
+    rot = R.geared_rotor(4)
+    case = R.time_case()
+    k = (lambda phi: (np.array([1e9 * (1 + 0.3 * math.sin(20 * phi))]), np.array([6e9 * math.cos(20 * phi)]))) \
+        if varying else None
+    sysm = X.linear_system(rot, case.speed_rpm, bearing_c=case.bearing_c)
+    ex = X.exudyn_linear_time_response(rot, case, 2e-5, stiffness=k, t_end=0.03, system=sysm)
+    li = X.linear_time_response(rot, case, 2e-5, stiffness=k, t_end=0.03, system=sysm)
+    assert ex["status"] == "ok"
+    assert np.allclose(ex["time"], li["time"], atol=1e-12)
+    for ch in ("gear1.x", "gear1.y", "gear2.x", "gear2.y", "mesh_deflection"):
+        a, b = ex["channels"][ch], li["channels"][ch]
+        assert np.max(np.abs(a - b)) < 1e-6 * np.max(np.abs(b)), ch
+
+
+def test_linear_superelement_rejects_a_load_table_off_the_time_grid():
+    from gearbox_mbs.mbs import linear_rotor
+
+    sysm = X.linear_system(R.geared_rotor(4), 0.0)
+    lin = linear_rotor.LinearRotorSystem(M=sysm["M"], K=sysm["K"], C=sysm["D"], load_dofs=np.array([0]),
+                                         loads=np.zeros((5, 1)))
+    with pytest.raises(ValueError, match="time grid"):
+        linear_rotor.integrate(lin, 1e-4, 10)

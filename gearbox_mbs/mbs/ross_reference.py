@@ -608,35 +608,53 @@ def linear_system(rotor, speed_rpm: float, gears=None, bearing_c: float = 0.0) -
     return dict(M=Mw, K=Kw, D=Dw, G=G, v=v, gear1=g1, gear2=g2, m_eq=m_eq, n_dof=int(Mw.shape[0]))
 
 
+def _linear_case(rotor, case, dt, stiffness, gears, t_end, system):
+    """Matrices, time grid, mesh k(t), c(t) and the gear-1 loads of the linearised case."""
+    t_end = case.t_end if t_end is None else t_end
+    sysm = system or linear_system(rotor, case.speed_rpm, gears=gears, bearing_c=case.bearing_c)
+    kfun = stiffness or constant_stiffness(rotor.mesh_stiffness)
+    n_steps = int(round(t_end / dt))
+    t = np.arange(n_steps + 1) * dt
+    kk = np.array([kfun(case.omega * tt)[0][0] for tt in t])
+    cc = 2.0 * case.mesh_damping_ratio * np.sqrt(kk * sysm["m_eq"])
+    force, torque = rotating_force(case), torque_ripple(case)
+    g1 = sysm["gear1"]
+    dofs = [g1, g1 + 1, g1 + 5]                 # gear 1 x, y and spin
+    F = np.array([[*force(tt), torque(tt) if case.torque_amplitude else 0.0] for tt in t])
+    return sysm, t, kk, cc, dofs, F
+
+
+def _linear_result(sysm, case, t, W, wall, build_s, method, rotor, newton=0, status="ok") -> dict:
+    """The :func:`time_response` dict from the coordinate history ``W`` (N+1, n) of the linear model."""
+    g1, g2, v = sysm["gear1"], sysm["gear2"], sysm["v"]
+    ch = {"gear1.x": W[:, g1], "gear1.y": W[:, g1 + 1], "gear2.x": W[:, g2], "gear2.y": W[:, g2 + 1],
+          "mesh_deflection": W @ v}
+    win = t >= case.steady_start - 1e-12
+    if not win.any():                    # shorter run than the steady window: RMS over all of it
+        win[:] = True
+    n_steps = len(t) - 1
+    return dict(time=t, channels=ch, rms={k: float(np.sqrt(np.mean(x[win] ** 2))) for k, x in ch.items()},
+                mean={k: float(np.mean(x[win])) for k, x in ch.items()}, wall_s=wall, build_s=build_s,
+                steps=n_steps, s_per_step=wall / max(n_steps, 1), status=status, dt=float(t[1] - t[0]),
+                method=method, n_coordinates=int(W.shape[1]), n_elements=rotor.n_elements,
+                newton_iterations=newton)
+
+
 def linear_time_response(rotor, case, dt: float, stiffness=None, gears=None, t_end: float | None = None,
                          system: dict | None = None) -> dict:
-    """Time response of the linearised geared rotor (Newmark β = 1/4, γ = 1/2, as ROSS).
+    """Time response of the linearised geared rotor (Newmark β = 1/4, γ = 1/2, as ROSS), in numpy.
 
     M ẅ + (D + G + c(t) v vᵀ) ẇ + (K + k(t) v vᵀ) w = F(t) with k(t) = k(Ω₁t) (nominal pinion angle, as
     ROSS) and c = 2ζ√(k m_eq). The effective Newmark matrix S₀ (mesh at k = 0) is inverted once; the
     mesh enters each step as a rank-one update (Sherman–Morrison), so a time-varying stiffness costs
-    two matrix–vector products per step, like a constant one. Returns the same dict as
-    :func:`time_response`.
+    two matrix–vector products per step, like a constant one. An integrator independent of Exudyn's,
+    used to check :func:`exudyn_linear_time_response`. Returns the same dict as :func:`time_response`.
     """
-    t_end = case.t_end if t_end is None else t_end
     t0 = time.perf_counter()
-    sysm = system or linear_system(rotor, case.speed_rpm, gears=gears, bearing_c=case.bearing_c)
+    sysm, t, kk, cc, idx, F = _linear_case(rotor, case, dt, stiffness, gears, t_end, system)
     M, K, C = sysm["M"], sysm["K"], sysm["D"] + sysm["G"]
     v = sysm["v"]
-    kfun = stiffness or constant_stiffness(rotor.mesh_stiffness)
-    zeta, m_eq = case.mesh_damping_ratio, sysm["m_eq"]
-    n_steps = int(round(t_end / dt))
-    t = np.arange(n_steps + 1) * dt
-    om = case.omega
-    kk = np.array([kfun(om * tt)[0][0] for tt in t])
-    cc = 2.0 * zeta * np.sqrt(kk * m_eq)
-    force, torque = rotating_force(case), torque_ripple(case)
-    g1 = sysm["gear1"]
-    idx = [g1, g1 + 1, g1 + 5]                  # loaded coordinates: gear 1 x, y and spin
-    F = np.zeros((n_steps + 1, 3))
-    for m_, tt in enumerate(t):
-        F[m_, 0], F[m_, 1] = force(tt)
-        F[m_, 2] = torque(tt) if case.torque_amplitude else 0.0
+    n_steps = len(t) - 1
     beta, gamma = 0.25, 0.5
     a0, a1 = 1.0 / (beta * dt * dt), gamma / (beta * dt)
     a2, a3 = 1.0 / (beta * dt), 0.5 / beta - 1.0
@@ -666,13 +684,30 @@ def linear_time_response(rotor, case, dt: float, stiffness=None, gears=None, t_e
         u, udd = un, uddn
         W[m_] = u
     wall = time.perf_counter() - w0
-    g2 = sysm["gear2"]
-    ch = {"gear1.x": W[:, g1], "gear1.y": W[:, g1 + 1], "gear2.x": W[:, g2], "gear2.y": W[:, g2 + 1],
-          "mesh_deflection": W @ v}
-    win = t >= case.steady_start - 1e-12
-    if not win.any():                    # shorter run than the steady window: RMS over all of it
-        win[:] = True
-    return dict(time=t, channels=ch, rms={k: float(np.sqrt(np.mean(x[win] ** 2))) for k, x in ch.items()},
-                mean={k: float(np.mean(x[win])) for k, x in ch.items()}, wall_s=wall, build_s=build_s,
-                steps=n_steps, s_per_step=wall / max(n_steps, 1), status="ok", dt=dt, method="linear-newmark",
-                n_coordinates=n, n_elements=rotor.n_elements, newton_iterations=0)
+    return _linear_result(sysm, case, t, W, wall, build_s, "linear-newmark", rotor)
+
+
+def exudyn_linear_time_response(rotor, case, dt: float, stiffness=None, gears=None, t_end: float | None = None,
+                                system: dict | None = None, newton_rtol: float = 1e-8) -> dict:
+    """Time response of the linearised geared rotor integrated by Exudyn (Newmark β = 1/4, γ = 1/2).
+
+    The same system as :func:`linear_time_response` as an Exudyn linear superelement
+    (:mod:`gearbox_mbs.mbs.linear_rotor`: sparse M, K, D + G with the mesh at its mean stiffness, the
+    mesh's time-varying part and the loads in the force user function, modified Newton to
+    ``newton_rtol``). Returns the same dict as :func:`time_response`.
+    """
+    from gearbox_mbs.mbs import linear_rotor
+
+    t0 = time.perf_counter()
+    sysm, t, kk, cc, dofs, F = _linear_case(rotor, case, dt, stiffness, gears, t_end, system)
+    lin = linear_rotor.LinearRotorSystem(M=sysm["M"], K=sysm["K"], C=sysm["D"] + sysm["G"],
+                                         couplings=[linear_rotor.RankOneCoupling(sysm["v"], kk, cc)],
+                                         load_dofs=np.array(dofs), loads=F)
+    n = sysm["M"].shape[0]
+    build_s = time.perf_counter() - t0
+    out = linear_rotor.integrate(lin, dt, len(t) - 1, newton_rtol=newton_rtol)
+    W = out["w"]
+    if len(W) != len(t):                 # failed run: pad so that the channels stay on the grid
+        W = np.vstack([W, np.full((len(t) - len(W), n), np.nan)])
+    return _linear_result(sysm, case, t, W, out["wall_s"], build_s, "exudyn-linear-newmark", rotor,
+                          newton=out["newton_iterations"], status=out["status"])

@@ -1,0 +1,170 @@
+"""Linear rotor superelement: a linearised rotor integrated by Exudyn's own Newmark solver.
+
+The system ``M ẅ + (D + G + Σ c_j(t) v_j v_jᵀ) ẇ + (K + Σ k_j(t) v_j v_jᵀ) w = f(t)`` in small-motion
+coordinates ``w`` (u_x, u_y, u_z, θ_x, θ_y, φ per shaft node, as :mod:`gearbox_mbs.mbs.ross_reference`
+builds it from Exudyn's own linearisation) becomes one ``ObjectGenericODE2`` on one ``NodeGenericODE2``:
+
+* M, K and D + G, with every coupling at its mean stiffness k̄_j and damping c̄_j, are stored as
+  *sparse* matrix containers — FE shaft matrices are banded, so a Newton iteration costs O(n), not O(n²);
+* the time-varying remainder ``(k_j(t) − k̄_j) v_j v_jᵀ w + (c_j(t) − c̄_j) v_j v_jᵀ ẇ`` of each rank-one
+  coupling (a spur mesh spring along its line of action, v_j its row) and the external loads f(t) are
+  the object's force user function (one Python call per residual), with its analytic Jacobian;
+* Exudyn integrates it (Newmark β = 1/4, γ = 1/2, or generalized-α) with modified Newton: the Jacobian
+  from the first step is kept (the mesh's time variation is a small part of the Newmark matrix at
+  these step sizes, so 2–3 iterations per step converge to 1e-8).
+
+Used for the ROSS peer benchmark (``validation/ross.md``); the sample-by-sample agreement with the
+independent numpy Newmark of :func:`gearbox_mbs.mbs.ross_reference.linear_time_response` is tested.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import io
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from gearbox_mbs.mbs.solve import simulation_settings
+
+
+@dataclass
+class RankOneCoupling:
+    """A spring-damper acting on the scalar ``δ = v·w`` (e.g. a spur mesh along its line of action).
+
+    Parameters
+    ----------
+    v : (n,) row of the coupling (δ = v·w) [m per coordinate unit]
+    stiffness : (N+1,) k at the time grid t_i = i Δt [N/m], or a scalar (constant)
+    damping : (N+1,) c at the time grid [N·s/m], or a scalar (constant)
+    """
+
+    v: np.ndarray
+    stiffness: np.ndarray | float
+    damping: np.ndarray | float = 0.0
+
+
+@dataclass
+class LinearRotorSystem:
+    """Linear rotor in small-motion coordinates.
+
+    Parameters
+    ----------
+    M, K : (n, n) mass [kg, kg·m²] and stiffness [N/m, N·m/rad] matrices
+    C : (n, n) damping incl. the gyroscopic matrix at the operating speed [N·s/m, N·m·s/rad]
+    couplings : rank-one time-varying spring-dampers (:class:`RankOneCoupling`)
+    load_dofs : (m,) indices of the loaded coordinates [-]
+    loads : (N+1, m) generalised forces on them at the time grid t_i = i Δt [N or N·m]
+    """
+
+    M: np.ndarray
+    K: np.ndarray
+    C: np.ndarray
+    couplings: list = field(default_factory=list)
+    load_dofs: np.ndarray = field(default_factory=lambda: np.zeros(0, int))
+    loads: np.ndarray | None = None
+
+
+def sparse_container(A: np.ndarray, rel_tol: float = 1e-13):
+    """Exudyn ``MatrixContainer`` holding ``A`` as sparse triplets; entries below ``rel_tol`` × max|A|
+    (round-off of the linearisation) are dropped [-]."""
+    import exudyn as exu
+    import scipy.sparse as sps
+
+    A = np.asarray(A, float)
+    amax = float(np.abs(A).max()) if A.size else 0.0
+    c = exu.MatrixContainer()
+    c.SetWithSparseMatrix(sps.csr_matrix(np.where(np.abs(A) > rel_tol * amax, A, 0.0)))
+    return c
+
+
+def _on_grid(x, n_steps: int) -> np.ndarray:
+    a = np.asarray(x, float)
+    if a.ndim == 0:
+        return np.full(n_steps + 1, float(a))
+    if a.shape != (n_steps + 1,):
+        raise ValueError(f"coupling table has {a.shape[0]} values, the time grid {n_steps + 1}")
+    return a
+
+
+def integrate(system: LinearRotorSystem, dt: float, n_steps: int, method: str = "newmark",
+              newton_rtol: float = 1e-8) -> dict:
+    """Integrate ``system`` from rest with Exudyn (fixed step ``dt`` [s], ``n_steps`` steps).
+
+    Coupling tables are indexed by the step of the time passed to the user function (Exudyn evaluates
+    the residual at the end of the step, t_{i+1}). Returns ``time`` (N+1,) [s], ``w`` (N+1, n) the
+    coordinates, ``wall_s`` (integration only) [s], ``newton_iterations``, ``status``.
+    """
+    import exudyn as exu
+    import exudyn.itemInterface as eii
+    import scipy.sparse as sps
+
+    n = system.M.shape[0]
+    cps = [(np.asarray(c.v, float), _on_grid(c.stiffness, n_steps), _on_grid(c.damping, n_steps))
+           for c in system.couplings]
+    means = [(float(k.mean()), float(c.mean())) for _, k, c in cps]
+    K = np.array(system.K, float)
+    C = np.array(system.C, float)
+    for (v, _, _), (km, cm) in zip(cps, means):
+        vv = np.outer(v, v)
+        K += km * vv
+        C += cm * vv
+    # time-varying parts (n_steps+1, n_couplings); constant couplings drop out of the user functions
+    var = [j for j, ((_, k, c), (km, cm)) in enumerate(zip(cps, means)) if np.ptp(k) > 0 or np.ptp(c) > 0]
+    dk = np.array([cps[j][1] - means[j][0] for j in var]).T.reshape(n_steps + 1, len(var))
+    dc = np.array([cps[j][2] - means[j][1] for j in var]).T.reshape(n_steps + 1, len(var))
+    V = np.array([cps[j][0] for j in var]).reshape(len(var), n)
+    idx = np.asarray(system.load_dofs, int)
+    F = np.zeros((n_steps + 1, len(idx))) if system.loads is None else np.asarray(system.loads, float)
+    if F.shape != (n_steps + 1, len(idx)):
+        raise ValueError(f"loads have shape {F.shape}, expected {(n_steps + 1, len(idx))} (time grid × load_dofs)")
+    inv_dt = 1.0 / dt
+
+    def step_of(t):
+        return min(max(int(t * inv_dt + 0.5), 0), n_steps)
+
+    def force(mbs_, t, item, q, q_t):
+        i = step_of(t)
+        f = np.zeros(n)
+        if var:
+            f -= (dk[i] * (V @ np.asarray(q)) + dc[i] * (V @ np.asarray(q_t))) @ V
+        f[idx] += F[i]
+        return f
+
+    Vs = sps.csr_matrix(V)
+
+    def jacobian(mbs_, t, item, q, q_t, f_q, f_qt):  # sparse like the matrices (Exudyn requires it)
+        i = step_of(t)
+        return sps.csr_matrix(Vs.T @ sps.diags(f_q * dk[i] + f_qt * dc[i]) @ Vs)
+
+    SC = exu.SystemContainer()
+    mbs = SC.AddSystem()
+    node = mbs.AddNode(eii.NodeGenericODE2(referenceCoordinates=[0.0] * n, initialCoordinates=[0.0] * n,
+                                           initialCoordinates_t=[0.0] * n, numberOfODE2Coordinates=n))
+    mbs.AddObject(eii.ObjectGenericODE2(nodeNumbers=[node], massMatrix=sparse_container(system.M),
+                                        stiffnessMatrix=sparse_container(K), dampingMatrix=sparse_container(C),
+                                        forceUserFunction=force, jacobianUserFunction=jacobian,
+                                        visualization=eii.VObjectGenericODE2(show=False)))
+    sensor = mbs.AddSensor(eii.SensorNode(nodeNumber=node, storeInternal=True, writeToFile=False,
+                                          outputVariableType=exu.OutputVariableType.Coordinates))
+    mbs.Assemble()
+    s = simulation_settings(n_steps, dt, method=method, newton_rtol=newton_rtol, newton_atol=1e-14,
+                            jacobian_every_step=False, threads=1)
+    status = "ok"
+    buf = io.StringIO()
+    w0 = time.perf_counter()
+    try:
+        with contextlib.redirect_stdout(buf):
+            ok = exu.SolveDynamic(mbs, s, solverType=exu.DynamicSolverType.GeneralizedAlpha, showHints=False,
+                                  showCausingItems=False)
+        if not ok:
+            status = "failed"
+    except Exception as err:  # solver failure
+        status = f"failed: {type(err).__name__}: {err}"
+    wall = time.perf_counter() - w0
+    data = np.asarray(mbs.GetSensorStoredData(sensor))
+    newton = -1
+    with contextlib.suppress(Exception):
+        newton = int(mbs.sys["dynamicSolver"].it.newtonStepsCount)
+    return dict(time=data[:, 0], w=data[:, 1:], wall_s=wall, newton_iterations=newton, status=status, n_dof=n)
