@@ -72,3 +72,37 @@ def test_folds_in_the_first_and_last_segment_of_a_three_point_branch_use_the_thr
         (f,) = _locate_folds(s, om, s.copy(), t)
         assert f["index"] == i and f["omega"] == pytest.approx(1.0, abs=1e-12)
         assert f["amplitude"] == pytest.approx(s_f, abs=1e-12)
+
+
+# ---------------------------------------------------------------------------------------------- partial maps
+def test_partial_map_fractions_and_boundary_count_only_computed_cells():
+    from gearbox_mbs.reduced.cell_mapping import MapSpec, compute_map
+    from gearbox_mbs.reduced.dynamics_classify import CLASS_CODES
+    from gearbox_mbs.reduced.planetary import StarTrainParameters
+    p = StarTrainParameters()
+    # seed's speed-power plane, coarse: P1, P4 and chaotic cells on a 5 × 5 grid
+    spec = MapSpec(plane="speed-power", grid=5, n_periods=60, n_steps=16, n_keep=8, k_max=4,
+                   x_range=(4000.0, 20000.0), y_range=(1.5e6, 4.0e6))
+    full = compute_map(p, spec, chunk_cells=6, quiet=True)
+    part = compute_map(p, spec, chunk_cells=6, quiet=True, max_chunks=2)   # interrupted: 12 of 25 cells
+    assert not part.meta["complete"]
+    done = part.codes.ravel() >= 0
+    assert done.sum() == 12 and part.missing_cells == 13 == part.summary()["missing_cells"]
+    assert full.missing_cells == 0
+    # each cell is independent of the chunking (the resume contract): the computed cells are the full map's
+    sub = full.codes.ravel()[:12]
+    assert np.array_equal(part.codes.ravel()[done], sub)
+    assert len(set(sub.tolist())) > 1          # the check below is not trivially about one class
+    for name, frac in part.fractions.items():  # fractions over the 12 computed cells, not the 25 of the grid
+        assert frac == np.count_nonzero(sub == CLASS_CODES[name]) / 12
+    assert sum(part.fractions.values()) == pytest.approx(1.0, abs=1e-12)
+    # boundary: a computed cell whose class differs from a computed 4-neighbour (brute force)
+    c, g = part.codes, spec.grid
+    ref = np.zeros((g, g), dtype=bool)
+    for i in range(g):
+        for j in range(g):
+            nb = [(i + di, j + dj) for di, dj in ((1, 0), (-1, 0), (0, 1), (0, -1))
+                  if 0 <= i + di < g and 0 <= j + dj < g]
+            ref[i, j] = c[i, j] >= 0 and any(c[k, l] >= 0 and c[k, l] != c[i, j] for k, l in nb)
+    assert np.array_equal(part.boundary, ref)
+    assert part.summary()["boundary_fraction"] == ref.sum() / 12

@@ -116,7 +116,7 @@ class MapResult:
     ----------
     spec : the :class:`MapSpec`
     x, y : axis cell-centre values (axis units)
-    codes : class codes, shape (grid_y, grid_x) (rows = y axis)
+    codes : class codes, shape (grid_y, grid_x) (rows = y axis); −1 = not computed (partial map)
     periods : detected period per cell (0 none, −1 diverged)
     last_point : last Poincaré point (u1, u1') per cell [-], shape (grid_y, grid_x, 2)
     lyap : largest Lyapunov exponent per cell [1/period] (NaN unless computed)
@@ -135,16 +135,39 @@ class MapResult:
     meta: dict = field(default_factory=dict)
 
     @property
+    def computed(self) -> np.ndarray:
+        """Boolean map of the classified cells (a map stopped by ``max_chunks`` holds code −1 elsewhere)."""
+        return self.codes >= 0
+
+    @property
+    def missing_cells(self) -> int:
+        """Number of cells not computed (0 for a complete map) [-]."""
+        return int(self.codes.size - np.count_nonzero(self.computed))
+
+    @property
     def fractions(self) -> dict:
-        return fractions(self.codes)
+        """Class fractions over the computed cells only (sum 1 unless no cell is computed)."""
+        return fractions(self.codes[self.computed])
 
     @property
     def boundary(self) -> np.ndarray:
-        return boundary_cells(self.codes)
+        """Computed cells whose class differs from one of their computed 4 neighbours (missing cells: False)."""
+        c, ok = self.codes, self.computed
+        if ok.all():
+            return boundary_cells(c)
+        b = np.zeros(c.shape, dtype=bool)
+        for a, n in (((slice(1, None), slice(None)), (slice(None, -1), slice(None))),
+                     ((slice(None), slice(1, None)), (slice(None), slice(None, -1)))):
+            d = (c[a] != c[n]) & ok[a] & ok[n]    # neighbouring pairs along one axis, both computed
+            b[a] |= d
+            b[n] |= d
+        return b
 
     def summary(self) -> dict:
+        ok = self.computed
         return {"plane": self.spec.plane, "grid": self.spec.grid, "fractions": self.fractions,
-                "boundary_fraction": float(self.boundary.mean()), "wall_s": self.wall_s,
+                "boundary_fraction": float(self.boundary[ok].mean()) if ok.any() else 0.0,
+                "missing_cells": self.missing_cells, "wall_s": self.wall_s,
                 "n_periods": self.spec.n_periods, "n_steps": self.spec.n_steps, "resumed_cells": self.resumed}
 
 
@@ -276,7 +299,7 @@ def compute_map(params: StarTrainParameters, spec: MapSpec, *, checkpoint: str |
 
 
 def plot_map(res: MapResult, ax=None, title: str | None = None):
-    """Class map with a legend of the classes and their fractions. Returns the figure."""
+    """Class map with a legend of the classes and their fractions (of the computed cells). Returns the figure."""
     import matplotlib.pyplot as plt
     from matplotlib.colors import ListedColormap
     from matplotlib.patches import Patch
@@ -286,11 +309,14 @@ def plot_map(res: MapResult, ax=None, title: str | None = None):
     else:
         fig = ax.figure
     cm = ListedColormap(colours)
+    cm.set_under("white")   # code −1: not computed (else drawn in the lowest class colour, as P1)
     ext = [res.x[0], res.x[-1], res.y[0], res.y[-1]]
     ax.imshow(res.codes, origin="lower", cmap=cm, vmin=-0.5, vmax=len(colours) - 0.5, extent=ext,
               aspect="auto", interpolation="nearest")
     fr = res.fractions
     handles = [Patch(color=colours[CLASS_CODES[k]], label=f"{k} {100 * v:.1f} %") for k, v in fr.items() if v > 0]
+    if res.missing_cells:
+        handles.append(Patch(facecolor="white", edgecolor="k", label=f"not computed: {res.missing_cells} cells"))
     ax.legend(handles=handles, loc="upper right", fontsize=8)
     lab = {"x": "u1 [-]", "v": "u1' [-]", "speed": "speed [r/min]", "power": "power [W]", "damping": "zeta [-]"}
     ax.set_xlabel(lab[res.spec.axes[0]])
