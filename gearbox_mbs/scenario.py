@@ -128,13 +128,24 @@ class Scenario:
             raise ParameterError("solver", type(self.solver).__name__, "must be a SolverSettings")
         from gearbox_mbs.geometry.deviations import HalfDeviation
 
+        if not isinstance(self.deviations, Mapping):
+            raise ParameterError("deviations", self.deviations,
+                                 "must be a mapping mesh name → HalfDeviation or tuple of HalfDeviation")
         devs = {}
-        for k, v in dict(self.deviations).items():
+        for k, v in self.deviations.items():
+            valid = "keys are mesh names (str), values a HalfDeviation or a tuple of HalfDeviation"
             if isinstance(v, HalfDeviation):
                 v = (v,)
+            elif isinstance(v, (str, bytes, Mapping)):
+                raise ParameterError(f"deviations[{k!r}]", v, valid)
+            else:
+                try:
+                    v = tuple(v)            # materialise once (a generator must not be consumed by the check)
+                except TypeError:
+                    raise ParameterError(f"deviations[{k!r}]", v, valid) from None
             if not isinstance(k, str) or not all(isinstance(d, HalfDeviation) for d in v):
-                raise ParameterError(f"deviations[{k!r}]", v, "keys are mesh names, values HalfDeviation tuples")
-            devs[k] = tuple(v)
+                raise ParameterError(f"deviations[{k!r}]", v, valid)
+            devs[k] = v
         object.__setattr__(self, "deviations", devs)
         check_int("seed", self.seed, 0, 2**63 - 1)
 
