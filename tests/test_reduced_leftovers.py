@@ -106,3 +106,25 @@ def test_partial_map_fractions_and_boundary_count_only_computed_cells():
             ref[i, j] = c[i, j] >= 0 and any(c[k, l] >= 0 and c[k, l] != c[i, j] for k, l in nb)
     assert np.array_equal(part.boundary, ref)
     assert part.summary()["boundary_fraction"] == ref.sum() / 12
+
+
+# ---------------------------------------------------------------------------------------------- numba fallback
+def test_dense_integration_without_numba_warns_once_with_the_reason_and_gives_the_numpy_numbers(monkeypatch):
+    import warnings
+
+    from gearbox_mbs.reduced import rk4_kernels as rk
+    from gearbox_mbs.reduced.planetary import OperatingPoint, StarTrainParameters, build_model
+    m = build_model(StarTrainParameters())
+    tab = rk.make_tables(m, 8)
+    args = (m, tab, np.full(8, 0.1), m.omega_hat(OperatingPoint(9000.0, 3e6)), 3000.0, 0.1, 1.0, 0.2, 0.2, 2)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")          # the numpy backend asked for: no warning
+        _, ref = rk.integrate_dense(*args, backend="numpy")
+    monkeypatch.setattr(rk, "HAVE_NUMBA", False)
+    monkeypatch.setattr(rk, "NUMBA_UNAVAILABLE", "import numba failed: ImportError: simulated")
+    with warnings.catch_warnings(record=True) as rec:
+        warnings.simplefilter("always")
+        _, y = rk.integrate_dense(*args, backend="numba")
+    assert len(rec) == 1 and issubclass(rec[0].category, RuntimeWarning)
+    assert "simulated" in str(rec[0].message) and "numpy" in str(rec[0].message)
+    assert np.array_equal(y, ref)               # the fallback is the numpy path itself

@@ -14,6 +14,7 @@ same order, so they agree to the last bit on the same machine (tested).
 from __future__ import annotations
 
 import math
+import warnings
 from dataclasses import dataclass
 
 import numpy as np
@@ -21,8 +22,10 @@ import numpy as np
 try:  # numba is a declared dependency, but keep the fallback usable without it
     from numba import njit, prange
     HAVE_NUMBA = True
-except Exception:  # pragma: no cover
+    NUMBA_UNAVAILABLE = ""
+except Exception as _err:  # pragma: no cover
     HAVE_NUMBA = False
+    NUMBA_UNAVAILABLE = f"import numba failed: {type(_err).__name__}: {_err}"   # why, for the fallback warning
 
 from gearbox_mbs.errors import check_choice, check_int
 from gearbox_mbs.reduced.backlash import dead_zone
@@ -550,6 +553,8 @@ def integrate_dense(model, tables: Tables, y0, omega: float, torque: float, zeta
     omega : ω/ω_n [-]; torque : sun torque [N m]; zeta : damping ratio [-]; b : backlash b0/L [-]
     eps : stiffness fluctuation [-]; te : TE amplitude E/L [-]
     n_periods : periods to integrate [-]
+    backend : "numba" or "numpy"; "numba" without a usable numba runs the numpy path (bit-identical) with
+        one RuntimeWarning saying why
 
     Returns
     -------
@@ -558,6 +563,9 @@ def integrate_dense(model, tables: Tables, y0, omega: float, torque: float, zeta
     """
     check_choice("backend", backend, ("numba", "numpy"))
     y0 = np.ascontiguousarray(np.asarray(y0, dtype=np.float64))
+    if backend == "numba" and not HAVE_NUMBA:
+        warnings.warn(f"integrate_dense: backend 'numba' is unavailable ({NUMBA_UNAVAILABLE}); using the numpy "
+                      "path (same numbers, slower)", RuntimeWarning, stacklevel=2)
     nst = tables.n_steps
     tau = np.arange(n_periods * nst + 1) * (2.0 * math.pi / (omega * nst))
     mc = _model_consts(model)
