@@ -42,3 +42,67 @@ def test_deviation_iterables_are_stored_as_tuples_without_losing_entries():
     # a generator must not be consumed by the type check (the stored tuple would be empty)
     sc = Scenario(deviations={"a": DEV, "b": [DEV, DEV], "c": (d for d in (DEV, DEV, DEV))})
     assert sc.deviations == {"a": (DEV,), "b": (DEV, DEV), "c": (DEV, DEV, DEV)}
+
+
+# --- spectrum options ----------------------------------------------------------------------------------
+
+FS = 1000.0
+
+
+@pytest.fixture(scope="module")
+def chirp_step_csv(tmp_path_factory):
+    """2 s at 1 kHz with a time column: 50 Hz (1.0 amplitude) for t < 1 s, then 120 Hz (0.5)."""
+    t = np.arange(2000) / FS
+    x = np.where(t < 1.0, np.sin(2 * np.pi * 50.0 * t), 0.5 * np.sin(2 * np.pi * 120.0 * t))
+    p = tmp_path_factory.mktemp("spec") / "step.csv"
+    np.savetxt(p, np.c_[t, x], delimiter=",", header="time [s],acc [m/s2]", comments="")
+    return p
+
+
+def _cli_error(capsys, argv):
+    assert main(argv) == 2
+    cap = capsys.readouterr()
+    assert cap.out == ""
+    lines = cap.err.strip().splitlines()
+    assert len(lines) == 1, cap.err
+    return lines[0]
+
+
+@pytest.mark.parametrize("value", ["-1", "nan", "2.5"])
+def test_spectrum_t_start_outside_the_record_is_one_line_error(capsys, chirp_step_csv, value):
+    line = _cli_error(capsys, ["spectrum", str(chirp_step_csv), "--t-start", value, "--json"])
+    # the record spans [0, 1.999] s (2000 samples at 1 kHz)
+    assert f"--t-start = {float(value)!r} is invalid" in line and "[0, 1.999] s" in line
+
+
+def test_spectrum_t_start_cuts_the_window(capsys, chirp_step_csv):
+    assert main(["spectrum", str(chirp_step_csv), "--t-start", "1.0", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["n_samples"] == 1000 and out["t_start_s"] == 1.0
+    big = max(out["peaks"], key=lambda p: p["amplitude"])
+    # only the 120 Hz part is left: 1 Hz bins, Hann amplitude within 2 % after the scalloping correction
+    assert big["frequency_hz"] == pytest.approx(120.0, abs=0.1)
+    assert big["amplitude"] == pytest.approx(0.5, rel=0.02)
+
+
+def test_spectrum_t_start_may_be_negative_for_a_pretrigger_record(capsys, tmp_path):
+    # a record whose first sample is at −0.5 s: −0.2 s is inside it and keeps 0.2 s + 1.5 s of samples
+    t = -0.5 + np.arange(2000) / FS
+    p = tmp_path / "pre.csv"
+    np.savetxt(p, np.c_[t, np.sin(2 * np.pi * 50.0 * t)], delimiter=",", header="time [s],acc", comments="")
+    assert main(["spectrum", str(p), "--t-start", "-0.2", "--json"]) == 0
+    assert json.loads(capsys.readouterr().out)["n_samples"] == 1700
+    line = _cli_error(capsys, ["spectrum", str(p), "--t-start", "-0.6", "--json"])
+    assert "--t-start = -0.6 is invalid: must be in [-0.5, 1.499] s" in line
+
+
+@pytest.mark.parametrize("option, value, valid", [
+    ("--fs", "-5", "(0, inf) Hz"), ("--fs", "nan", "(0, inf) Hz"), ("--n-peaks", "0", "[1, inf]"),
+    ("--threshold-db", "-3", "[0, inf) dB"), ("--fmax", "0", "(0, inf) Hz"), ("--label-tol", "-1", "(0, inf) Hz"),
+    ("--speed-tolerance", "-1", "[0, 50] %")])
+def test_spectrum_numeric_options_are_checked_by_their_names(capsys, tmp_path, option, value, valid):
+    p = tmp_path / "notime.csv"      # no time column: --fs is needed, so every option reaches its check
+    np.savetxt(p, np.sin(np.arange(500) * 0.3)[:, None], delimiter=",", header="acc", comments="")
+    argv = ["spectrum", str(p), option, value] + ([] if option == "--fs" else ["--fs", "1000"])
+    line = _cli_error(capsys, argv)
+    assert line.startswith(f"gearbox-mbs spectrum: error: {option} = ") and valid in line

@@ -73,14 +73,26 @@ def analyse(path, *, channel=None, fs_hz=None, teeth=None, speed_rpm=None, mate_
     """
     from gearbox_mbs import signal as sig
     from gearbox_mbs.field_data import read_signal
+    # the numeric options by their option names, before any file is read (--t-start: once the record is)
+    if fs_hz is not None:
+        fs_hz = check_real("--fs", fs_hz, 0.0, lo_open=True, unit="Hz")
+    n_peaks = check_int("--n-peaks", n_peaks, 1)
+    threshold_db = check_real("--threshold-db", threshold_db, 0.0, unit="dB")
+    if fmax_hz is not None:
+        fmax_hz = check_real("--fmax", fmax_hz, 0.0, lo_open=True, unit="Hz")
+    tol = check_real("--speed-tolerance", speed_tolerance_pct, 0.0, 50.0, unit="%")
+    if label_tol_hz is not None:
+        label_tol_hz = check_real("--label-tol", label_tol_hz, 0.0, lo_open=True, unit="Hz")
     gmf, shafts, speed_rpm, hints = operating_point(path, teeth, speed_rpm, mate_teeth)
+    s = read_signal(path, channel=channel, fs_hz=fs_hz)
     if t_start_s is None:
         t_start_s = hints.get("t_steady_s", 0.0)
-    s = read_signal(path, channel=channel, fs_hz=fs_hz)
+    else:   # not before the record (0, or its first sample if that is earlier), not after its last sample
+        t_last = s.t0_s + (s.values.size - 1) / s.fs_hz
+        t_start_s = check_real("--t-start", t_start_s, min(0.0, s.t0_s), t_last, unit="s")
     x = sig.steady_window(s.values, s.fs_hz, t_start_s, t0_s=s.t0_s)
     spec = sig.amplitude_spectrum(x, s.fs_hz, window)
     peaks = sig.find_peaks(spec, n_peaks=n_peaks, threshold_db=threshold_db, fmax_hz=fmax_hz)
-    tol = check_real("--speed-tolerance", speed_tolerance_pct, 0.0, 50.0, unit="%")
     speed_rpm_used = speed_rpm
     if gmf is not None and tol > 0 and speed_rpm is not None:
         ratio = sig.refine_line_frequency(spec, gmf, tol / 100.0).frequency_hz / gmf
@@ -94,8 +106,6 @@ def analyse(path, *, channel=None, fs_hz=None, teeth=None, speed_rpm=None, mate_
     else:
         shafts_lab = shafts
     if gmf is not None:
-        if label_tol_hz is not None:
-            label_tol_hz = check_real("--label-tol", label_tol_hz, 0.0, lo_open=True, unit="Hz")
         peaks = sig.label_peaks(peaks, gmf, shafts_lab, df_hz=spec.df_hz, tol_hz=label_tol_hz)
 
     def row(p):
