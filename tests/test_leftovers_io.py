@@ -106,3 +106,27 @@ def test_spectrum_numeric_options_are_checked_by_their_names(capsys, tmp_path, o
     argv = ["spectrum", str(p), option, value] + ([] if option == "--fs" else ["--fs", "1000"])
     line = _cli_error(capsys, argv)
     assert line.startswith(f"gearbox-mbs spectrum: error: {option} = ") and valid in line
+
+
+# --- power split progress bar --------------------------------------------------------------------------
+
+def test_power_split_progress_bar_reaches_its_total(monkeypatch):
+    import tqdm as tqdm_mod
+
+    from gearbox_mbs.reduced.power_split import simulate
+    from models.gearboxes import seed001_power_split as seed
+
+    seen = []
+
+    class Recorder(tqdm_mod.tqdm):
+        def close(self):
+            seen.append((self.n, self.total))
+            super().close()
+
+    monkeypatch.setattr(tqdm_mod, "tqdm", Recorder)
+    model = seed.lumped_model()
+    fm = model.mesh_frequency_hz()
+    res = simulate(model, 10.5 / fm, 24, quiet=False)    # 252 steps: not a multiple of the 200-step update
+    nsteps = len(res.time) - 1
+    assert nsteps == math.ceil(10.5 * 24 - 1e-9) == 252
+    assert seen and set(seen) == {(nsteps, nsteps)}     # (tqdm may close twice: close() and __del__)

@@ -719,6 +719,7 @@ def simulate(model: PowerSplitModel, t_end: float, steps_per_mesh: int = 64, *, 
         if bar is not None and step % 200 == 0:
             bar.update(200)
     if bar is not None:
+        bar.update(nsteps - bar.n)      # the last nsteps % 200 steps: the bar ends at its total
         bar.close()
     if not np.all(np.isfinite(Q)):
         status = "failed: non-finite state"
