@@ -130,3 +130,57 @@ def test_power_split_progress_bar_reaches_its_total(monkeypatch):
     nsteps = len(res.time) - 1
     assert nsteps == math.ceil(10.5 * 24 - 1e-9) == 252
     assert seen and set(seen) == {(nsteps, nsteps)}     # (tqdm may close twice: close() and __del__)
+
+
+# --- atomic .vtu output --------------------------------------------------------------------------------
+
+def _one_tet_housing():
+    """A one-tetrahedron 'housing' with two modal coordinates of known stiffness and mass."""
+    from gearbox_mbs.fem.craig_bampton import ReducedHousing
+    pts = np.array([[0.0, 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 1]])
+    basis = np.zeros((12, 2))
+    basis[9, 0] = 2e-3                     # mode 1: node 3 along x
+    basis[1::3, 1] = [1e-3, 2e-3, 3e-3, 4e-3]   # mode 2: every node along y
+    K, M = np.diag([4.0e6, 9.0e6]), np.diag([1.0, 0.25])     # ω² = 4e6, 36e6 rad²/s²
+    return ReducedHousing(points=pts, tets=np.array([[0, 1, 2, 3]]), surface=np.zeros((0, 3), int),
+                          interface_names=("base",), interface_nodes={"base": np.array([0])},
+                          interface_weights={}, interface_centres={}, mode_basis=basis,
+                          fixed_interface_hz=np.zeros(0), mass_reduced=M, stiffness_reduced=K,
+                          f_reduced_hz=np.zeros(0), total_mass=1.0, inertia_local=np.eye(3), chi_u=np.zeros(3),
+                          ffrf={}, n_static=0, n_modes=2, mesh_hash="", settings={})
+
+
+def test_modes_vtu_holds_unit_max_shapes(tmp_path):
+    from gearbox_mbs.fem import vtu
+    path = vtu.write_modes_vtu(_one_tet_housing(), tmp_path / "sub" / "modes.vtu", n=2)
+    m = meshio.read(str(path))
+    # ascending ω² = 4e6, 36e6: mode 1 is node 3 along x, mode 2 every node along y ∝ 1, 2, 3, 4
+    np.testing.assert_allclose(np.abs(m.point_data["mode_01"][3]), [1.0, 0, 0], atol=1e-12)
+    np.testing.assert_allclose(np.abs(m.point_data["mode_02"][:, 1]), [0.25, 0.5, 0.75, 1.0], atol=1e-12)
+    assert sorted(p.name for p in path.parent.iterdir()) == ["modes.vtu"]      # no temporary left
+
+
+def _failing_vtu_writer(filename, mesh, **kw):
+    with open(filename, "w") as fh:
+        fh.write("<?xml version")                 # a partial file, then the disk is full
+    raise OSError(28, "No space left on device")
+
+
+def test_failed_vtu_write_keeps_the_previous_file(tmp_path, monkeypatch):
+    from gearbox_mbs.fem import vtu
+    h = _one_tet_housing()
+    path = vtu.write_modes_vtu(h, tmp_path / "modes.vtu", n=2)
+    old = path.read_bytes()
+    ts = tmp_path / "ts"
+    vtu.write_time_series_vtu(h, ts, [0.0, 0.1], np.zeros((2, 2)))
+    frame = ts / "housing_00001.vtu"
+    old_frame = frame.read_bytes()
+    monkeypatch.setitem(meshio._helpers._writer_map, "vtu", _failing_vtu_writer)
+    with pytest.raises(OSError, match="No space left"):
+        vtu.write_modes_vtu(h, path, n=2)
+    assert path.read_bytes() == old
+    with pytest.raises(OSError, match="No space left"):
+        vtu.write_time_series_vtu(h, ts, [0.0, 0.1], np.ones((2, 2)))
+    assert frame.read_bytes() == old_frame
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["modes.vtu", "ts"]
+    assert sorted(p.name for p in ts.iterdir()) == ["housing.pvd", "housing_00000.vtu", "housing_00001.vtu"]

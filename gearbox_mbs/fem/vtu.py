@@ -6,6 +6,8 @@ Open ``*.vtu`` or the ``*.pvd`` collection in ParaView; use the "Warp By Vector"
 
 from __future__ import annotations
 
+import os
+import tempfile
 from pathlib import Path
 from xml.sax.saxutils import quoteattr
 
@@ -36,6 +38,34 @@ def _mesh(housing: ReducedHousing, point_data: dict):
                        point_data=point_data)
 
 
+def save_vtu_atomic(mesh, path) -> Path:
+    """Write a meshio ``mesh`` to ``path`` atomically: into a temporary file in the same folder, then
+    ``os.replace`` (meshio writes only to a path, so :mod:`gearbox_mbs.io`'s byte writers do not fit).
+
+    The temporary name ends with ``path``'s suffix, so meshio picks the same format as for ``path``
+    (``.vtu``: VTK XML unstructured grid). A failed write leaves an existing ``path`` untouched.
+    """
+    path = Path(path)
+    if path.is_dir():
+        raise IsADirectoryError(21, "Is a directory (give a file name)", str(path))
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp" + path.suffix, dir=path.parent)
+    os.close(fd)
+    try:
+        mesh.write(tmp)
+        with open(tmp, "rb+") as fh:
+            os.fsync(fh.fileno())
+        umask = os.umask(0)
+        os.umask(umask)
+        os.chmod(tmp, 0o666 & ~umask)  # mkstemp makes 0600 files; give the usual permissions
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
+    return path
+
+
 def write_modes_vtu(housing: ReducedHousing, path, n: int = 10) -> Path:
     """Write one ``.vtu`` with point fields ``mode_01 … mode_NN`` (unit-max shapes) and interface masks.
 
@@ -56,10 +86,7 @@ def write_modes_vtu(housing: ReducedHousing, path, n: int = 10) -> Path:
         pd[name] = mask
     m = _mesh(housing, pd)
     m.field_data = {"mode_frequencies_hz": np.asarray(f)}
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    m.write(str(path))
-    return path
+    return save_vtu_atomic(m, path)
 
 
 def write_time_series_vtu(housing: ReducedHousing, folder, time_s, modal_q, every: int = 1,
@@ -87,7 +114,7 @@ def write_time_series_vtu(housing: ReducedHousing, folder, time_s, modal_q, ever
     rows = []
     for k in range(0, len(t), max(1, int(every))):
         name = f"{stem}_{k:05d}.vtu"
-        _mesh(housing, {"displacement": housing.nodal_displacement(q[k])}).write(str(folder / name))
+        save_vtu_atomic(_mesh(housing, {"displacement": housing.nodal_displacement(q[k])}), folder / name)
         rows.append(f'    <DataSet timestep="{t[k]:.9g}" part="0" file={quoteattr(name)}/>')
     pvd = folder / f"{stem}.pvd"
     save_bytes_atomic(pvd, ('<?xml version="1.0"?>\n<VTKFile type="Collection" version="0.1">\n  <Collection>\n'
