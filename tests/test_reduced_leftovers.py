@@ -128,3 +128,29 @@ def test_dense_integration_without_numba_warns_once_with_the_reason_and_gives_th
     assert len(rec) == 1 and issubclass(rec[0].category, RuntimeWarning)
     assert "simulated" in str(rec[0].message) and "numpy" in str(rec[0].message)
     assert np.array_equal(y, ref)               # the fallback is the numpy path itself
+
+
+# ---------------------------------------------------------------------------------------------- basin CLI
+@pytest.mark.parametrize("argv, field", [(["--random", "zeta-2e-4", "--zeta", "0.12"], "zeta = 0.12"),
+                                         (["--random", "speed", "--plane", "speed-power"], "random = 'speed'"),
+                                         (["--random", "zeta-4e-4", "--plane", "power-damping"], "random = 'zeta'")])
+def test_cli_basin_rejects_a_random_parameter_that_would_silently_override_an_option(argv, field, capsys):
+    from gearbox_mbs.cli import main
+    # tiny map: without the check this ran (exit 0) and ignored --zeta / the swept axis
+    assert main(["basin", "--grid", "2", "--periods", "40", "--steps", "16", "--quiet", *argv]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and field in err
+
+
+def test_random_backlash_keeps_the_requested_fixed_damping():
+    # --random backlash with --zeta: ζ is not drawn, every cell integrates the requested ζ (not the default)
+    from gearbox_mbs.reduced.cell_mapping import MapSpec, cell_batch
+    from gearbox_mbs.reduced.planetary import StarTrainParameters, build_model
+    from gearbox_mbs.reduced.random_excitation import centred_case
+    p = StarTrainParameters()
+    spec = MapSpec(grid=3, n_periods=40, n_keep=32, zeta=0.13)
+    rnd = centred_case("backlash", spec.speed_rpm, spec.power)
+    batch = cell_batch(build_model(p), p, spec, np.arange(9), rnd)
+    assert p.zeta != 0.13 and np.all(batch.zeta == 0.13)
+    lo, hi = rnd.limits
+    assert batch.b.shape == (9, 40) and lo <= batch.b.min() and batch.b.max() <= hi

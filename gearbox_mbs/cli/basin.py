@@ -11,7 +11,8 @@ def add_arguments(parser) -> None:
                         help="state-space basin or parameter plane (default state)")
     parser.add_argument("--speed-rpm", type=float, default=9000.0, help="sun speed where not an axis [r/min]")
     parser.add_argument("--power-kw", type=float, default=3000.0, help="power where not an axis [kW]")
-    parser.add_argument("--zeta", type=float, default=None, help="mesh damping ratio where not an axis [-]")
+    parser.add_argument("--zeta", type=float, default=None,
+                        help="mesh damping ratio where not an axis [-] (not with --random zeta-*)")
     parser.add_argument("--periods", type=int, default=300, help="forcing periods per cell (default 300)")
     parser.add_argument("--steps", type=int, default=64, help="RK4 steps per period (default 64)")
     parser.add_argument("--tol", type=float, default=1e-5,
@@ -19,7 +20,8 @@ def add_arguments(parser) -> None:
     parser.add_argument("--lyapunov", action="store_true", help="split non-periodic cells by Lyapunov exponent")
     parser.add_argument("--random", default=None, choices=["zeta-2e-4", "zeta-4e-4", "power", "speed", "backlash"],
                         help="one of the seed's random-excitation cases (one draw per mesh cycle); speed and power are "
-                             "centred on --speed-rpm / --power-kw (the seed's power case: --power-kw 3200)")
+                             "centred on --speed-rpm / --power-kw (the seed's power case: --power-kw 3200), damping "
+                             "on the seed's 0.1; the random parameter must not be an axis of --plane")
     parser.add_argument("--random-method", default="normal", choices=["normal", "scipy", "clt12"])
     parser.add_argument("--seed", type=int, default=0, help="random seed (recorded)")
     parser.add_argument("--checkpoint", default=None, help="npz checkpoint; an interrupted run resumes from it")

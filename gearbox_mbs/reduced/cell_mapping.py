@@ -224,6 +224,18 @@ def cell_batch(model, params: StarTrainParameters, spec: MapSpec, idx: np.ndarra
     return rk.make_batch(y0, omega, torque, zeta, b, params.eps, params.te_amplitude / params.length_scale)
 
 
+def _check_random(spec: MapSpec, random) -> None:
+    """A random parameter replaces the cell's value of that parameter every mesh cycle: it must not also be a
+    plane axis, and random damping leaves no use for a fixed ``spec.zeta`` (both would be silently ignored)."""
+    axis = {"zeta": "damping", "speed": "speed", "power": "power"}.get(random.parameter)
+    if axis in spec.axes:
+        raise ParameterError("random", random.parameter, f"is an axis of the {spec.plane!r} plane (the per-cycle "
+                             "draws would replace the axis values); use another plane")
+    if random.parameter == "zeta" and spec.zeta is not None:
+        raise ParameterError("zeta", spec.zeta, f"cannot be combined with random damping (zeta drawn every mesh "
+                             f"cycle from N({random.mean:g}, {random.std:g}^2)); leave zeta unset")
+
+
 def _key(params, spec, random) -> str:
     d = {"params": dataclasses.asdict(params), "spec": spec.to_dict(),
          "random": None if random is None else dataclasses.asdict(random)}
@@ -243,11 +255,14 @@ def compute_map(params: StarTrainParameters, spec: MapSpec, *, checkpoint: str |
     chunk_cells : cells integrated per kernel call [-]
     backend : "numba" or "numpy"
     quiet : no progress bar
-    random : optional random excitation (:class:`~gearbox_mbs.reduced.random_excitation.RandomSpec`)
+    random : optional random excitation (:class:`~gearbox_mbs.reduced.random_excitation.RandomSpec`); its
+        parameter must not be a plane axis, and random damping excludes ``spec.zeta``
     max_chunks : stop after this many chunks (simulates an interruption; the map is then partial) [-]
     """
     t0 = time.perf_counter()
     chunk_cells = check_int("chunk_cells", chunk_cells, 1)
+    if random is not None:
+        _check_random(spec, random)
     model = build_model(params)
     tables = rk.make_tables(model, spec.n_steps)
     g = spec.grid
