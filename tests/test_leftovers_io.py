@@ -184,3 +184,13 @@ def test_failed_vtu_write_keeps_the_previous_file(tmp_path, monkeypatch):
     assert frame.read_bytes() == old_frame
     assert sorted(p.name for p in tmp_path.iterdir()) == ["modes.vtu", "ts"]
     assert sorted(p.name for p in ts.iterdir()) == ["housing.pvd", "housing_00000.vtu", "housing_00001.vtu"]
+
+
+def test_modes_vtu_keeps_the_analytic_frequencies_as_field_data(tmp_path):
+    # meshio 5.3's vtu writer drops field_data: the frequencies must still reach the file
+    from gearbox_mbs.fem import vtu
+    m = meshio.read(str(vtu.write_modes_vtu(_one_tet_housing(), tmp_path / "modes.vtu", n=2)))
+    # f = √(k/m) / 2π: 2000/2π and 6000/2π Hz (written with 17 digits: round trip to 1e-15)
+    np.testing.assert_allclose(m.field_data["mode_frequencies_hz"], [2000 / (2 * np.pi), 6000 / (2 * np.pi)],
+                               rtol=1e-15)
+    assert "mode_02" in m.point_data and m.cells[0].data.tolist() == [[0, 1, 2, 3]]

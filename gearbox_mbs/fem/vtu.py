@@ -44,6 +44,8 @@ def save_vtu_atomic(mesh, path) -> Path:
 
     The temporary name ends with ``path``'s suffix, so meshio picks the same format as for ``path``
     (``.vtu``: VTK XML unstructured grid). A failed write leaves an existing ``path`` untouched.
+    ``mesh.field_data`` (numeric arrays) is written into a ``.vtu`` too: meshio 5.3 reads it but drops it
+    when writing.
     """
     path = Path(path)
     if path.is_dir():
@@ -53,6 +55,8 @@ def save_vtu_atomic(mesh, path) -> Path:
     os.close(fd)
     try:
         mesh.write(tmp)
+        if path.suffix.lower() == ".vtu" and mesh.field_data:
+            _add_vtu_field_data(tmp, mesh.field_data)
         with open(tmp, "rb+") as fh:
             os.fsync(fh.fileno())
         umask = os.umask(0)
@@ -64,6 +68,28 @@ def save_vtu_atomic(mesh, path) -> Path:
             os.unlink(tmp)
         raise
     return path
+
+
+def _add_vtu_field_data(vtu_path, field_data: dict) -> None:
+    """Insert ``<FieldData>`` (ASCII ``DataArray`` per entry) into a VTK XML unstructured grid file."""
+    text = Path(vtu_path).read_bytes()
+    if b"<FieldData" in text:            # a meshio that writes it itself
+        return
+    rows = []
+    for name, data in field_data.items():
+        a = np.asarray(data).ravel()
+        if a.dtype.kind == "f":
+            vtype, vals = "Float64", " ".join(f"{v:.17g}" for v in a.astype(float))
+        elif a.dtype.kind in "iub":
+            vtype, vals = "Int64", " ".join(str(int(v)) for v in a)
+        else:
+            raise ValueError(f"field_data[{name!r}] has dtype {a.dtype}: must be numeric")
+        rows.append(f'<DataArray type="{vtype}" Name={quoteattr(str(name))} NumberOfTuples="{a.size}" '
+                    f'format="ascii">{vals}</DataArray>')
+    block = ("<UnstructuredGrid>\n<FieldData>\n" + "\n".join(rows) + "\n</FieldData>").encode()
+    if text.count(b"<UnstructuredGrid>") != 1:
+        raise ValueError(f"{vtu_path}: not a single VTK XML UnstructuredGrid; cannot add field data")
+    Path(vtu_path).write_bytes(text.replace(b"<UnstructuredGrid>", block, 1))
 
 
 def write_modes_vtu(housing: ReducedHousing, path, n: int = 10) -> Path:
