@@ -128,11 +128,6 @@ class Spectrum:
         """Bin spacing fs/N [Hz]."""
         return self.fs_hz / self.n_samples
 
-    @property
-    def enbw_bins(self) -> float:
-        """Equivalent noise bandwidth of the window [bins] (1 for rectangular, 1.5 for Hann)."""
-        return float(self.n_samples * np.sum(self._w ** 2) / np.sum(self._w) ** 2)
-
     def orders(self, shaft_frequency_hz: float) -> np.ndarray:
         """Frequency axis in orders of a shaft turning at ``shaft_frequency_hz`` [Hz] → [-]."""
         return order_axis(self.frequency_hz, shaft_frequency_hz)

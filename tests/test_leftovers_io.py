@@ -194,3 +194,19 @@ def test_modes_vtu_keeps_the_analytic_frequencies_as_field_data(tmp_path):
     np.testing.assert_allclose(m.field_data["mode_frequencies_hz"], [2000 / (2 * np.pi), 6000 / (2 * np.pi)],
                                rtol=1e-15)
     assert "mode_02" in m.point_data and m.cells[0].data.tolist() == [[0, 1, 2, 3]]
+
+
+# --- Peak.as_dict --------------------------------------------------------------------------------------
+
+def test_peak_as_dict_is_json_and_carries_the_line():
+    from gearbox_mbs import signal as sig
+    t = np.arange(4000) / FS
+    x = 0.8 * np.cos(2 * np.pi * 125.0 * t + 0.3)       # on a bin (Δf = 0.25 Hz)
+    peaks = sig.find_peaks(sig.amplitude_spectrum(x, FS, "hann"), n_peaks=1)
+    d = json.loads(json.dumps([p.as_dict() for p in peaks]))[0]
+    assert set(d) == {"frequency_hz", "amplitude", "label", "phase_rad"}
+    # a line on a bin: frequency to 1e-6 Hz, amplitude to 1e-6 of 0.8, phase to 1e-6 rad
+    assert d["frequency_hz"] == pytest.approx(125.0, abs=1e-6)
+    assert d["amplitude"] == pytest.approx(0.8, rel=1e-6)
+    assert d["phase_rad"] == pytest.approx(0.3, abs=1e-6)
+    assert d["label"] is None

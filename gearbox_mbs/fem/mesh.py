@@ -70,10 +70,6 @@ class TetMesh:
         """(nf, 3) outer-surface triangles, outward oriented (faces that belong to one tet only)."""
         return surface_triangles(self.tets)
 
-    def surface_nodes(self) -> np.ndarray:
-        """Sorted indices of the nodes on the outer surface."""
-        return np.unique(self.surface_triangles())
-
 
 def tet_volumes(points: np.ndarray, tets: np.ndarray) -> np.ndarray:
     """Signed volumes [m³] of the tetrahedra (positive for the meshio/VTK node order)."""
