@@ -154,3 +154,16 @@ def test_random_backlash_keeps_the_requested_fixed_damping():
     assert p.zeta != 0.13 and np.all(batch.zeta == 0.13)
     lo, hi = rnd.limits
     assert batch.b.shape == (9, 40) and lo <= batch.b.min() and batch.b.max() <= hi
+
+
+# ---------------------------------------------------------------------------------------------- bifurcation CLI
+@pytest.mark.parametrize("argv, rng", [(["--periods", "1000000000", "--keep", "1000000000"], "[32, 4096]"),
+                                       (["-n", "100000", "--periods", "100000", "--keep", "1000"], "[32, 64]"),
+                                       (["--periods", "400", "--keep", "10"], "[32, 400]")])
+def test_cli_bifurcation_bounds_keep_before_integrating(argv, rng, capsys):
+    from gearbox_mbs.cli import main
+    # 10⁹ kept points × 400 values would need terabytes; 10⁵ values × 1000 points 6 GB; 10 points cannot
+    # show a period-16 orbit: each is one stderr line naming the field, its value and the valid range
+    assert main(["bifurcation", "--json", *argv]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and f"keep = {argv[-1]} is invalid" in err and rng in err

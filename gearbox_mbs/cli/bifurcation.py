@@ -6,6 +6,9 @@ import time
 
 _DEFAULT = {"speed": (4000.0, 20000.0), "power": (1500.0, 4000.0), "damping": (0.05, 0.20), "eps": (0.1, 0.5),
             "backlash": (0.8, 1.5)}
+K_MAX = 16             # largest period detected; needs 2·K_MAX kept points
+KEEP_MAX = 4096        # Poincaré points per value: far more than a diagram shows
+STATES_MAX = 6_400_000  # kept states num·keep (8 coordinates each: ≈ 410 MB), the default 64 at the largest --num
 
 
 def add_arguments(parser) -> None:
@@ -17,7 +20,9 @@ def add_arguments(parser) -> None:
     parser.add_argument("--speed-rpm", type=float, default=9000.0, help="sun speed when not swept [r/min]")
     parser.add_argument("--power-kw", type=float, default=3000.0, help="power when not swept [kW]")
     parser.add_argument("--periods", type=int, default=400, help="forcing periods per value")
-    parser.add_argument("--keep", type=int, default=64, help="Poincaré points kept per value")
+    parser.add_argument("--keep", type=int, default=64,
+                        help=f"Poincaré points kept per value (default 64; {2 * K_MAX} to min(--periods, {KEEP_MAX}, "
+                             f"{STATES_MAX:.2g} / --num))")
     parser.add_argument("--steps", type=int, default=64, help="RK4 steps per period")
     parser.add_argument("--out", default=None, help="write the diagram (npz)")
     parser.add_argument("--plot", default=None, help="write a PNG of the diagram")
@@ -37,11 +42,13 @@ def run(args) -> int:
     lo, hi = _DEFAULT[args.parameter]
     lo = lo if args.start is None else args.start
     hi = hi if args.stop is None else args.stop
-    vals = np.linspace(lo, hi, check_int("num", args.num, 1, 100000))  # bounded: the result holds num·keep states
+    num = check_int("num", args.num, 1, 100000)  # bounded: the result holds num·keep states
+    keep = _check_keep(args.keep, args.periods, num)
+    vals = np.linspace(lo, hi, num)
     scale = 1e3 if args.parameter == "power" else 1.0
     res = bifurcation(parameters(), args.parameter, vals * scale, speed_rpm=args.speed_rpm,
-                      power=args.power_kw * 1e3, n_periods=args.periods, n_keep=args.keep, n_steps=args.steps,
-                      backend=args.backend)
+                      power=args.power_kw * 1e3, n_periods=args.periods, n_keep=keep, n_steps=args.steps,
+                      k_max=K_MAX, backend=args.backend)
     summ = res.summary()
     summ["wall_s"] = time.perf_counter() - t0
     # contiguous runs of one class → readable intervals
@@ -62,3 +69,15 @@ def run(args) -> int:
             print(f"{r['from']:10.4g} – {r['to']:10.4g}: {r['class']}")
         print(f"λ1 max {summ['lyap_max']:.3g} /period; {summ['wall_s']:.1f} s")
     return 0
+
+
+def _check_keep(keep, periods, num: int) -> int:
+    """``--keep`` in [2·K_MAX, min(periods, KEEP_MAX, STATES_MAX // num)] [-], else a ParameterError with the
+    range."""
+    from gearbox_mbs.errors import ParameterError, check_int
+    lo = 2 * K_MAX
+    hi = min(check_int("periods", periods, lo), KEEP_MAX, STATES_MAX // num)
+    if isinstance(keep, bool) or not isinstance(keep, int) or not lo <= keep <= hi:
+        raise ParameterError("keep", keep, f"must be an integer in [{lo}, {hi}] ({lo} points detect periods up "
+                             f"to {K_MAX}; at most --periods, {KEEP_MAX}, and {STATES_MAX} / --num stored states)")
+    return keep
