@@ -167,3 +167,46 @@ def test_cli_bifurcation_bounds_keep_before_integrating(argv, rng, capsys):
     assert main(["bifurcation", "--json", *argv]) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and f"keep = {argv[-1]} is invalid" in err and rng in err
+
+
+# ---------------------------------------------------------------------------------------------- lumped pair
+def _lumped_pair(load):
+    import math
+
+    from gearbox_mbs.reduced.lumped_pair import LumpedPair
+    K = 3.8e9   # per half [N/m]
+    return LumpedPair(150.0, 400.0, 0.3223, 0.4125, math.radians(24.33), 25, 32, [lambda p: K, lambda p: 0.5 * K],
+                      [2e-5, 2e-5], 2e-4, k_p=1e7, k_d=1e5, reference=lambda t: (62.83 * t, 62.83, 0.0), load=load)
+
+
+def test_lumped_pair_mesh_law_is_the_shared_dead_zone_shifted_by_the_half_backlash():
+    from gearbox_mbs.reduced.backlash import dead_zone, dead_zone_derivative
+    lp = _lumped_pair(lambda t: 0.0)
+    b, cb = lp.half_backlash, np.cos(lp.beta_b)
+    # normal deflections across drive contact, the gap [−2 b_n, 0] and the back flank; a flank edge is
+    # hit exactly (δ = 0) or approached to 1e-12 m; within ~1e-20 m (rounding of δ + b) the two could differ
+    target = np.concatenate([np.linspace(-5 * b, 3 * b, 160), [1e-12, -1e-12, -2 * b + 1e-12, -2 * b - 1e-12]])
+    for y0 in np.append(target / (cb * lp.rb1), 0.0):
+        y = np.array([y0, 0.0, 1e-3, 2e-3])                      # δ from the pinion angle, a closing velocity
+        d = cb * (lp.rb1 * y[0] + lp.rb2 * y[1])
+        dd = cb * (lp.rb1 * y[2] + lp.rb2 * y[3])
+        F = lp.mesh_forces(0.1, y)
+        ks = np.array([K(0.0) for K in lp.half_stiffness])
+        ref = ks * (dead_zone(d + b, b) + np.array(lp.c_ratio) * dd * dead_zone_derivative(d + b, b))
+        # same law; (δ + b) − b vs δ differ by rounding of b only: 1e-20 m × 4e9 N/m ≈ 1e-10 N
+        assert np.allclose(F, ref, rtol=1e-12, atol=1e-6)
+
+
+def test_lumped_pair_under_a_reversed_load_rests_on_the_back_flank_one_backlash_away():
+    import math
+    T = 56e3                                        # reversed load torque [N m]
+    lp = _lumped_pair(lambda t: -T)
+    res = lp.simulate(0.3, 1e-4, rtol=1e-8)
+    w = res["time"] > 0.25
+    cb = math.cos(lp.beta_b)
+    F = res["force"][w].sum(axis=1).mean()
+    # torque balance of the gear on the back flank: Σ F r_b2 cos β_b = −T
+    assert F == pytest.approx(-T / (lp.rb2 * cb), rel=1e-4)
+    # normal deflection: the full backlash 2 b_n crossed, then F / ΣK of back-flank compression
+    delta = cb * res["dte"][w].mean()
+    assert delta == pytest.approx(-2 * lp.half_backlash + F / (1.5 * 3.8e9), rel=1e-4)
