@@ -62,9 +62,9 @@ class LumpedPair:
         phi1 = th + y[0]
         d = cb * (self.rb1 * y[0] + self.rb2 * y[1])
         dd = cb * (self.rb1 * y[2] + self.rb2 * y[3])
-        # Scalar twin of gearbox_mbs.reduced.backlash.dead_zone(δ + b_n, b_n): the same law, its gap −2 b_n ≤ δ ≤ 0
-        # shifted so that δ = 0 is drive-flank contact at the nominal angles (tested equal). Kept inline because
-        # this runs in every DOP853 right-hand side call on scalars, where numpy's 0-d np.where made the rhs 4×
+        # Scalar twin of gearbox_mbs.reduced.backlash.dead_zone(δ + b_n, b_n): the same law, its gap
+        # −2 b_n ≤ δ ≤ 0 shifted so that δ = 0 is drive-flank contact at the nominal angles (tested equal). Inline:
+        # it runs in every DOP853 right-hand side call on scalars, where numpy's 0-d np.where made the rhs 4×
         # slower (5.5 → 22 µs). Unlike the reduced models' mesh law, the damping acts only in contact, as in
         # the multibody mesh element this pair is the rigid-limit reference of.
         out = []
