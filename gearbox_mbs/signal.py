@@ -66,7 +66,8 @@ def steady_window(x, fs_hz: float, t_start_s: float = 0.0, *, t0_s: float = 0.0,
     fs_hz : float [Hz]
         Sampling rate.
     t_start_s : float [s]
-        Start of the steady state (end of the load ramp plus the decay of the transient).
+        Start of the steady state (end of the load ramp plus the decay of the transient), in
+        [min(0, ``t0_s``), time of the last sample].
     t0_s : float [s]
         Time of the first sample.
     period_s : float [s], optional
@@ -76,9 +77,8 @@ def steady_window(x, fs_hz: float, t_start_s: float = 0.0, *, t0_s: float = 0.0,
     x = _as_signal(x)
     fs = check_real("fs_hz", fs_hz, 0.0, lo_open=True, unit="Hz")
     t_end = t0_s + (x.size - 1) / fs
-    ts = check_real("t_start_s", t_start_s, unit="s")
-    if ts > t_end:
-        raise ParameterError("t_start_s", t_start_s, f"must be ≤ the signal's end time {t_end:g} s")
+    # inside the record: from 0 (or the first sample, if earlier) to the last sample
+    ts = check_real("t_start_s", t_start_s, min(0.0, float(t0_s)), t_end, unit="s")
     i0 = max(0, int(np.ceil((ts - t0_s) * fs - 1e-9)))
     y = x[i0:]
     if period_s is not None:

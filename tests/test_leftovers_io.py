@@ -210,3 +210,21 @@ def test_peak_as_dict_is_json_and_carries_the_line():
     assert d["amplitude"] == pytest.approx(0.8, rel=1e-6)
     assert d["phase_rad"] == pytest.approx(0.3, abs=1e-6)
     assert d["label"] is None
+
+
+# --- steady window (shared by spectrum, compare, study, plotting) --------------------------------------
+
+def test_steady_window_start_must_lie_in_the_record():
+    from gearbox_mbs import signal as sig
+    x = np.arange(1000.0)                                 # 1 s at 1 kHz: samples at t0 + n/fs
+    with pytest.raises(ParameterError, match=r"^t_start_s = -1.0 is invalid: must be in \[0, 0.999\] s$"):
+        sig.steady_window(x, FS, -1.0)
+    with pytest.raises(ParameterError, match=r"^t_start_s = nan is invalid: must be finite"):
+        sig.steady_window(x, FS, float("nan"))
+    # a record starting at −0.5 s (pretrigger): −0.2 s keeps the samples from n = 300 on
+    y = sig.steady_window(x, FS, -0.2, t0_s=-0.5)
+    assert y[0] == 300.0 and y.size == 700
+    with pytest.raises(ParameterError, match=r"must be in \[-0.5, 0.499\] s"):
+        sig.steady_window(x, FS, -0.6, t0_s=-0.5)
+    # a record starting later than 0: a start of 0 means its first sample (the default of every caller)
+    assert sig.steady_window(x, FS, 0.0, t0_s=2.0).size == 1000
