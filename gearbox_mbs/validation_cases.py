@@ -132,10 +132,13 @@ class CaseResult:
         return self.status == "pass"
 
     def as_dict(self) -> dict:
-        """JSON-ready dict (numbers in the case's unit, ``band`` in that unit or relative)."""
+        """JSON-ready dict (numbers in the case's unit, ``band`` in that unit or relative; a non-finite
+        number becomes ``None`` so that the JSON stays standard)."""
+        def num(v):
+            return v if v is not None and math.isfinite(v) else None
         return {"name": self.name, "title": self.title, "source": self.source, "metric": self.metric,
-                "unit": self.unit, "labels": list(self.labels), "ours": list(self.ours),
-                "reference": list(self.reference), "deviation": self.deviation, "band": self.band,
+                "unit": self.unit, "labels": list(self.labels), "ours": [num(v) for v in self.ours],
+                "reference": [num(v) for v in self.reference], "deviation": num(self.deviation), "band": self.band,
                 "band_kind": self.band_kind, "band_text": self.band_text, "status": self.status,
                 "message": self.message, "warnings": list(self.warnings), "seconds": self.seconds,
                 "full": self.full, "where": self.where}

@@ -132,3 +132,28 @@ def test_importing_the_registry_and_the_command_does_not_import_exudyn():
     env = {**os.environ, "PYTHONPATH": str(ROOT)}
     res = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, check=True)
     assert res.stdout.split() == ["False", "False"]
+
+
+def test_non_finite_result_fails_and_the_json_stays_standard(tmp_path, capsys, monkeypatch):
+    case = vc.CASES["planet-mode"]
+    monkeypatch.setitem(vc.CASES, "planet-mode", replace(
+        case, compute=lambda: vc.Comparison((float("nan"), 1.0), (1.0, 1.0), ("diverged", "fine"))))
+    out = tmp_path / "v"
+    assert main(["validate", "--cases", "planet-mode", "--out", str(out), "--json", "--quiet"]) == 1
+
+    def no_constants(name):
+        raise AssertionError(f"non-standard JSON constant {name}")
+
+    for text in (capsys.readouterr().out, (out / "report.json").read_text()):
+        (c,) = json.loads(text, parse_constant=no_constants)["cases"]
+        assert c["status"] == "fail" and c["ours"] == [None, 1.0] and c["deviation"] is None
+
+
+@pytest.mark.slow
+def test_full_only_cases_within_band(tmp_path, capsys):
+    """The --full additions (Exudyn gearbox statics and rigid limit, free shaft, housing reduction): ~10 s."""
+    full = [n for n in vc.CASES if n not in vc.case_names()]
+    assert main(["validate", "--cases", ",".join(full), "--out", str(tmp_path), "--quiet", "--json"]) == 0
+    rep = json.loads(capsys.readouterr().out)
+    assert [c["name"] for c in rep["cases"]] == full and all(c["full"] for c in rep["cases"])
+    assert all(c["status"] == "pass" for c in rep["cases"]), [(c["name"], c["message"]) for c in rep["cases"]]

@@ -7,7 +7,6 @@ second method; see :mod:`gearbox_mbs.validation_cases`). Exit code 0 if every ca
 
 from __future__ import annotations
 
-import math
 import platform
 import shlex
 import sys
@@ -24,7 +23,8 @@ DEFAULT_OUT = "out/validation"
 
 def add_arguments(p) -> None:
     p.add_argument("--cases", default=None, metavar="NAME,NAME",
-                   help="comma-separated case names (default: the default set; --list shows them)")
+                   help="comma-separated case names, full-only ones included (default: the default set, "
+                        "with --full all; --list shows them)")
     p.add_argument("--list", action="store_true", help="list the cases (default and --full) and exit")
     p.add_argument("--full", action="store_true",
                    help="add the slower cases (Exudyn gearbox, housing FE) to the default set")
@@ -35,8 +35,8 @@ def add_arguments(p) -> None:
 
 
 # ------------------------------------------------------------------------------------------- report
-def _fmt(v: float) -> str:
-    return f"{v:.6g}" if math.isfinite(v) else str(v)
+def _fmt(v: float | None, spec: str = ".6g") -> str:
+    return "nan" if v is None else format(v, spec)
 
 
 def _cell(text: str) -> str:
@@ -45,7 +45,7 @@ def _cell(text: str) -> str:
 
 def _deviation_text(c: dict) -> str:
     if c["deviation"] is None:
-        return "–"
+        return "–" if c["status"] == "error" else "nan"
     if c["band_kind"] == "rel":
         return f"{c['deviation']:.3g} rel."
     return f"{c['deviation']:.3g}" + ("" if c["unit"] == "-" else f" {c['unit']}")
@@ -90,7 +90,7 @@ def report_markdown(report: dict) -> str:
         lines.append(f"Source: {c['source']}. Band: {c['band_text']}. Also checked in: {c['where'] or '–'}.")
         lines.append("")
         for lab, o, ref in zip(c["labels"], c["ours"], c["reference"]):
-            lines.append(f"- {lab}: ours {o:.10g}, reference {ref:.10g}")
+            lines.append(f"- {lab}: ours {_fmt(o, '.10g')}, reference {_fmt(ref, '.10g')}")
         if c["message"]:
             lines.append(f"- {c['status']}: {c['message']}")
         for w in c["warnings"]:
