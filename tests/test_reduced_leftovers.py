@@ -210,3 +210,32 @@ def test_lumped_pair_under_a_reversed_load_rests_on_the_back_flank_one_backlash_
     # normal deflection: the full backlash 2 b_n crossed, then F / ΣK of back-flank compression
     delta = cb * res["dte"][w].mean()
     assert delta == pytest.approx(-2 * lp.half_backlash + F / (1.5 * 3.8e9), rel=1e-4)
+
+
+# ---------------------------------------------------------------------------------------------- RK4 sweep kernel
+def test_sweep_kernel_is_fourth_order_on_a_forced_linear_oscillator_and_compiled_from_the_python_path():
+    from gearbox_mbs.reduced import time_sweep as ts
+    zeta, f, om = 0.05, 0.3, 0.8
+    # ω² x'' + 2ζω x' + x = f cos τ (τ = Ω t̄) through the generic system: linear law, unit mesh stiffness
+    s = PeriodicSystem(M=[[1.0]], C=[[2 * zeta]], K=[[0.0]], W=[[1.0]], k=FourierSeries.from_harmonics(1.0),
+                       e=FourierSeries.zeros(1), b=FourierSeries.zeros(1), F=FourierSeries.from_harmonics(0.0, [f]),
+                       c_mesh=[0.0], nonlinearity="linear")
+    A = f / (1 - om ** 2 + 2j * zeta * om)          # steady state x = Re(A e^{iτ}), periodic in τ with 2π
+    z_exact = np.array([A.real, (1j * A).real])
+    kern = ts._kernel()
+    err = []
+    for steps in (16, 32, 64):
+        rec = np.empty((2 * steps, 1))
+        z = kern(z_exact.copy(), om, 4, steps, 2, *ts._arrays(s, steps), rec)
+        err.append(np.max(np.abs(z - z_exact)))
+    # classical RK4: global error ∝ h⁴, ratio 16 per halving (asymptotically; 12–20 allows the h⁵ term)
+    assert 12 < err[0] / err[1] < 20 and 12 < err[1] / err[2] < 20
+    # and small: local error ~ (h/ω)⁵/120 ≈ 2e-7 per step (h = 2π/64, 1/ω = 1.25) over 256 steps ≲ 5e-5 |A|
+    assert err[2] < 5e-5 * abs(A)
+    # the compiled kernel is compiled from the very function the python path runs (not a patched copy)
+    if kern is not ts._rk4_periods:
+        assert kern.py_func is ts._rk4_periods
+    rec_py, rec_nb = np.empty((2 * 16, 1)), np.empty((2 * 16, 1))
+    a = ts._rk4_periods(z_exact.copy(), om, 2, 16, 2, *ts._arrays(s, 16), rec_py)
+    b = kern(z_exact.copy(), om, 2, 16, 2, *ts._arrays(s, 16), rec_nb)
+    assert np.allclose(a, b, rtol=1e-13, atol=1e-15) and np.allclose(rec_py, rec_nb, rtol=1e-13, atol=1e-15)

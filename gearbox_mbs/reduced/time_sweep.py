@@ -106,16 +106,21 @@ _KERNEL = None
 
 
 def _kernel():
-    """The RK4 kernel: numba-compiled (cached on disk) unless GEARBOX_MBS_NUMBA=0 or numba is missing."""
+    """The RK4 kernel: numba-compiled (cached on disk) unless GEARBOX_MBS_NUMBA=0 or numba is missing.
+
+    ``register_jitable`` lets nopython code call the module's own :func:`_rhs` (plain python calls are unchanged),
+    so the compiled kernel is :func:`_rk4_periods` itself: no copy of the function with patched globals. (A
+    closure over a compiled ``_rhs`` would work too, but numba keys its disk cache on the pickled closure,
+    which holds a per-process id: it recompiled, ~5 s, in every process.)"""
     global _KERNEL
     if _KERNEL is None:
         fn = _rk4_periods
         if os.environ.get("GEARBOX_MBS_NUMBA", "1") != "0":
             try:
                 import numba
-                r = numba.njit(cache=True)(_rhs)
-                fn = numba.njit(cache=True)(_rk4_periods.__class__(
-                    _rk4_periods.__code__, {**_rk4_periods.__globals__, "_rhs": r}))
+                from numba.extending import register_jitable
+                register_jitable(_rhs)
+                fn = numba.njit(cache=True)(_rk4_periods)
             except ImportError:  # pragma: no cover - numba is a dependency
                 fn = _rk4_periods
         _KERNEL = fn
