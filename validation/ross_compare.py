@@ -24,6 +24,8 @@ import sys
 import tempfile
 from pathlib import Path
 
+import numpy as np
+
 HERE = Path(__file__).resolve().parent
 ROOT = HERE.parent
 sys.path.insert(0, str(ROOT))
@@ -117,24 +119,30 @@ def compare_time(args, spec, ross) -> tuple[list[str], dict]:
             kw = dict(stiffness=X.tabulated_stiffness(r["tvms_theta"], r["tvms_k"]),
                       gears=tuple((gg["mass"], gg["Id"], gg["Ip"]) for gg in r["gears"]))
         nl = X.time_response(rot, case, r["dt"], **kw)
-        li = X.linear_time_response(rot, case, r["dt"], **kw)
-        rows = ["| channel | ours, Exudyn MBS RMS [m] | ours, linearised RMS [m] | ROSS RMS [m] | MBS − ROSS [%] | "
-                "linearised − ROSS [%] |", "|---|---|---|---|---|---|"]
+        sysm = X.linear_system(rot, case.speed_rpm, gears=kw.get("gears"), bearing_c=case.bearing_c)
+        li = X.exudyn_linear_time_response(rot, case, r["dt"], system=sysm, **kw)
+        npl = X.linear_time_response(rot, case, r["dt"], system=sysm, **kw)
+        rows = ["| channel | ours, Exudyn MBS RMS [m] | ours, Exudyn linear RMS [m] | ROSS RMS [m] | MBS − ROSS [%] | "
+                "Exudyn linear − ROSS [%] |", "|---|---|---|---|---|---|"]
         worst = {"mbs": 0.0, "linear": 0.0}
+        two_ways = 0.0                   # Exudyn linear vs the numpy Newmark of the same matrices
         for ch in ("gear1.x", "gear1.y", "gear2.x", "gear2.y", "mesh_deflection"):
             a, b, c = nl["rms"][ch], li["rms"][ch], r["rms"][ch]
             d1, d2 = 100 * (a / c - 1), 100 * (b / c - 1)
             worst["mbs"] = max(worst["mbs"], abs(d1))
             worst["linear"] = max(worst["linear"], abs(d2))
+            x, y = li["channels"][ch], npl["channels"][ch]
+            two_ways = max(two_ways, float(np.max(np.abs(x - y)) / np.max(np.abs(y))))
             rows.append(f"| {ch} | {a:.5g} | {b:.5g} | {c:.5g} | {d1:+.2f} | {d2:+.2f} |")
         label = "constant mesh stiffness 1e9 N/m" if kind == "const" else \
             f"ROSS TVMS (mean {r['mesh_stiffness_mean']:.4g} N/m), gears from geometry"
         out.append(f"\n### Time response, {label}, Δt = {r['dt']:g} s, {r['t_end']:g} s, RMS over "
                    f"t ≥ {case.steady_start} s — ours {args.time_elements} elements/shaft (MBS: {nl['status']}), "
                    f"ROSS {r['ndof']} DOF\n\n" + "\n".join(rows) +
-                   f"\n\nwall time (this run, not the benchmark): ours MBS {nl['wall_s']:.2f} s, ours linearised "
-                   f"{li['wall_s']:.2f} s, ROSS {r['wall_s']:.2f} s (the first ROSS run of a process includes "
-                   "numba compilation)")
+                   f"\n\nExudyn linear vs the numpy Newmark of the same matrices: max sample difference "
+                   f"{two_ways:.1e} of the channel's peak. Wall time (this run, not the benchmark): ours MBS "
+                   f"{nl['wall_s']:.2f} s, ours Exudyn linear {li['wall_s']:.2f} s, numpy linear {npl['wall_s']:.2f} s, "
+                   f"ROSS {r['wall_s']:.2f} s (the first ROSS run of a process includes numba compilation)")
         summary[kind] = dict(worst_rms_diff_pct=worst)
     return out, summary
 

@@ -11,8 +11,12 @@ Timed (wall clock of the integration only; model building reported apart; best o
   (132 DOF), after a 50-step warm-up call that pays the numba compilation of its Newmark loop;
 * ours, nonlinear: the Exudyn multibody model (geometrically exact beams on Euler-parameter nodes,
   spinning; Python mesh-spring element) — :func:`gearbox_mbs.mbs.ross_reference.time_response`;
-* ours, linearised: Exudyn's linearised matrices integrated by a linear Newmark with one
-  factorisation and rank-one mesh updates — :func:`gearbox_mbs.mbs.ross_reference.linear_time_response`.
+* ours, Exudyn linear: Exudyn's linearised matrices as a sparse linear superelement integrated by
+  Exudyn's Newmark (mesh k(t) in a user force) —
+  :func:`gearbox_mbs.mbs.ross_reference.exudyn_linear_time_response` (:mod:`gearbox_mbs.mbs.linear_rotor`);
+* ours, numpy linear: the same matrices integrated by a numpy Newmark with one factorisation and
+  rank-one mesh updates (the independent check of the Exudyn one) —
+  :func:`gearbox_mbs.mbs.ross_reference.linear_time_response`.
 
 Both codes run with one BLAS thread (``--threads=N`` to change; small dense products are slower
 multi-threaded on a shared 2-core machine). Printed: seconds per step, wall time, the ratio ROSS / ours
@@ -101,8 +105,13 @@ def main(argv=None) -> int:
         r = rt[kind]
         add(kind, f"ROSS {ross['ross_version']}", "Timoshenko FE, 10 el./shaft", r["ndof"], r, r)
         kw = dict(stiffness=kt, gears=gears) if kind == "tvms" else {}
-        lin = _best(lambda: X.linear_time_response(rot, case, r["dt"], t_end=t_end, **kw), args.repeat)
-        add(kind, "ours (linearised)", f"Exudyn matrices, {args.elements} el./shaft", lin["n_coordinates"], lin, r)
+        sysm = X.linear_system(rot, case.speed_rpm, gears=kw.get("gears"), bearing_c=case.bearing_c)
+        exl = _best(lambda: X.exudyn_linear_time_response(rot, case, r["dt"], t_end=t_end, system=sysm, **kw),
+                    args.repeat)
+        add(kind, "ours (Exudyn linear)", f"linear superelement, {args.elements} el./shaft", exl["n_coordinates"],
+            exl, r)
+        lin = _best(lambda: X.linear_time_response(rot, case, r["dt"], t_end=t_end, system=sysm, **kw), args.repeat)
+        add(kind, "ours (numpy linear)", f"same matrices, {args.elements} el./shaft", lin["n_coordinates"], lin, r)
         if kind == "const" or not args.skip_nonlinear_tvms:
             reps = 1 if kind == "tvms" else args.repeat        # the TVMS MBS run takes ~50 s
             nl = _best(lambda: X.time_response(rot, case, r["dt"], t_end=t_end, **kw), reps)
