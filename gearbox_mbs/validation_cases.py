@@ -118,6 +118,7 @@ class CaseResult:
     band_text: str
     status: str
     seconds: float
+    band_reason: str = ""
     labels: tuple = ()
     ours: tuple = ()
     reference: tuple = ()
@@ -139,7 +140,8 @@ class CaseResult:
         return {"name": self.name, "title": self.title, "source": self.source, "metric": self.metric,
                 "unit": self.unit, "labels": list(self.labels), "ours": [num(v) for v in self.ours],
                 "reference": [num(v) for v in self.reference], "deviation": num(self.deviation), "band": self.band,
-                "band_kind": self.band_kind, "band_text": self.band_text, "status": self.status,
+                "band_kind": self.band_kind, "band_text": self.band_text, "band_reason": self.band_reason,
+                "status": self.status,
                 "message": self.message, "warnings": list(self.warnings), "seconds": self.seconds,
                 "full": self.full, "where": self.where}
 
@@ -673,7 +675,8 @@ def run_case(case: ValidationCase) -> CaseResult:
     ``--json`` output stays one object."""
     band = case.band
     base = dict(name=case.name, title=case.title, source=case.source, metric=case.metric, unit=band.unit,
-                band=band.value, band_kind=band.kind, band_text=band.text, full=case.full, where=case.where)
+                band=band.value, band_kind=band.kind, band_text=band.text, band_reason=band.reason, full=case.full,
+                where=case.where)
     t0 = time.perf_counter()
     with warnings.catch_warnings(record=True) as caught, contextlib.redirect_stdout(io.StringIO()):
         warnings.simplefilter("always")

@@ -51,12 +51,12 @@ def _deviation_text(c: dict) -> str:
     return f"{c['deviation']:.3g}" + ("" if c["unit"] == "-" else f" {c['unit']}")
 
 
-def _values(values, shown: int = 4) -> str:
+def _values(values, shown: int = 5) -> str:
     """Up to ``shown`` values joined by ' / ' (the details section lists all)."""
     if not values:
         return "–"
     text = " / ".join(_fmt(v) for v in values[:shown])
-    return text if len(values) <= shown else f"{text} / … ({len(values)} values)"
+    return text if len(values) <= shown else f"{text} / … ({len(values)} values in the details)"
 
 
 def report_dict(results: list[CaseResult], meta: dict) -> dict:
@@ -87,10 +87,12 @@ def report_markdown(report: dict) -> str:
     for c in report["cases"]:
         lines.append(f"### `{c['name']}` — {c['title']}")
         lines.append("")
-        lines.append(f"Source: {c['source']}. Band: {c['band_text']}. Also checked in: {c['where'] or '–'}.")
+        reason = f" ({c['band_reason']})" if c["band_reason"] else ""
+        lines.append(f"Source: {c['source']}. Metric: {c['metric']}. Band: {c['band_text']}{reason}. "
+                     f"Also checked in: {c['where'] or '–'}.")
         lines.append("")
         for lab, o, ref in zip(c["labels"], c["ours"], c["reference"]):
-            lines.append(f"- {lab}: ours {_fmt(o, '.10g')}, reference {_fmt(ref, '.10g')}")
+            lines.append(f"- {lab}: ours {_fmt(o, '.12g')}, reference {_fmt(ref, '.12g')}")
         if c["message"]:
             lines.append(f"- {c['status']}: {c['message']}")
         for w in c["warnings"]:
@@ -115,7 +117,7 @@ def _meta(args, seconds: float) -> dict:
 def _list(cases, as_json: bool) -> int:
     rows = [{"name": c.name, "set": "full" if c.full else "default", "title": c.title, "source": c.source,
              "metric": c.metric, "band": c.band.value, "band_kind": c.band.kind, "unit": c.band.unit,
-             "band_text": c.band.text, "where": c.where} for c in cases]
+             "band_text": c.band.text, "band_reason": c.band.reason, "where": c.where} for c in cases]
     if as_json:
         emit_json({"command": "validate", "cases": rows})
         return 0
