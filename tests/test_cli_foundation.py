@@ -122,3 +122,16 @@ def test_parameter_errors_name_the_field(make, field):
     with pytest.raises(ParameterError) as e:
         make()
     assert e.value.field == field and field in str(e.value) and "\n" not in str(e.value)
+
+
+def test_output_below_a_file_is_one_line_error(tmp_path, capsys):
+    # an output path whose parent is a regular file (FileExistsError/NotADirectoryError from mkdir/open)
+    # is a bad input: one line naming the path, exit 2, no traceback
+    from gearbox_mbs.cli import main
+
+    (tmp_path / "afile").write_text("x")
+    rc = main(["frc", "--model", "sdof", "--zeta", "0.05", "--fm", "0.1", "--fa", "0.02", "--backlash", "1",
+               "--quiet", "--plot", str(tmp_path / "afile" / "frc.png")])
+    err = capsys.readouterr().err.strip().splitlines()
+    assert rc == 2
+    assert len(err) == 1 and "afile" in err[0] and "Traceback" not in err[0]
