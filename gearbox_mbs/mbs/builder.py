@@ -324,6 +324,48 @@ def build_model(train: GearTrain, scenario: Scenario, housing=None, drive_freque
                            n_nodes={k: len(v) for k, v in shaft_nodes.items()}))
 
 
+def gear_eccentricity_deviations(train: GearTrain, eccentricity: dict, deviations: dict | None = None) -> dict:
+    """Scenario deviations for the run-out of whole gears, entered consistently on every mesh of each gear.
+
+    The core's eccentricity is a per-mesh, per-half deviation whose phase ψ is measured from that mesh's
+    centre line e_c (driver axis → driven axis): E = e (cos(θ+ψ) e_c + sin(θ+ψ) e_z × e_c), θ the gear's
+    global counter-clockwise shaft angle. One physical centre offset of a gear, E = e (cos(θ+ψ₀), sin(θ+ψ₀))
+    in the global frame (ψ₀ from +x at θ = 0, as the lumped model's ``eccentricity_phase``), is therefore
+    ψ = ψ₀ − angle(e_c) on each of its meshes, as 'pinion' where the gear drives and 'gear' where it is
+    driven, on every half of the gear.
+
+    Parameters
+    ----------
+    train : the gear train
+    eccentricity : gear name → (e [m], ψ₀ [rad])
+    deviations : existing scenario deviations (mesh name → tuple of HalfDeviation) to extend; not modified
+
+    Returns
+    -------
+    dict mesh name → tuple of :class:`~gearbox_mbs.geometry.deviations.HalfDeviation`
+    """
+    from gearbox_mbs.geometry.deviations import HalfDeviation
+
+    names = {g.name for g in train.gears}
+    for g in eccentricity:
+        if g not in names:
+            raise ValueError(f"eccentricity: gear {g!r} is not in the train (gears: {sorted(names)})")
+    out = {k: tuple(v) for k, v in (deviations or {}).items()}
+    for m in train.meshes:
+        c1 = train.shaft(train.gear(m.pinion).shaft).axis_xy
+        c2 = train.shaft(train.gear(m.gear).shaft).axis_xy
+        angle_c = math.atan2(c2[1] - c1[1], c2[0] - c1[0])
+        for role, gname in (("pinion", m.pinion), ("gear", m.gear)):
+            if gname not in eccentricity:
+                continue
+            e, psi0 = eccentricity[gname]
+            psi = (float(psi0) - angle_c + math.pi) % (2 * math.pi) - math.pi
+            new = tuple(HalfDeviation(gear=role, half=label, eccentricity=float(e), eccentricity_phase=psi)
+                        for label, _, _ in train.gear(gname).halves)
+            out[m.name] = out.get(m.name, ()) + new
+    return out
+
+
 def _gap_function(devs, half: str, slices: HelixSlices, dphase: float, drive_sign: int):
     """Gap callable of one half-mesh for :class:`SlicedHalfMesh`: ``(φ1 [rad], φ2 [rad]) ->`` drive- and
     back-flank gaps and their angle derivatives [m, m/rad] from :func:`slice_gap_flanks`; the mesh phase is
