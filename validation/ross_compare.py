@@ -30,7 +30,7 @@ HERE = Path(__file__).resolve().parent
 ROOT = HERE.parent
 sys.path.insert(0, str(ROOT))
 
-from gearbox_mbs.io import save_bytes_atomic, save_json_atomic  # noqa: E402
+from gearbox_mbs.io import save_bytes_atomic, save_figure_atomic, save_json_atomic  # noqa: E402
 from gearbox_mbs.mbs import ross_reference as X  # noqa: E402
 from models.gearboxes import ross_reference_rotor as R  # noqa: E402
 
@@ -108,6 +108,7 @@ def compare_modal(args, spec, ross) -> tuple[list[str], dict]:
 
 def compare_time(args, spec, ross) -> tuple[list[str], dict]:
     out, summary = [], {}
+    series = {}
     case = R.time_case()
     rot = R.geared_rotor(args.time_elements)
     for kind in ("const", "tvms"):
@@ -144,7 +145,45 @@ def compare_time(args, spec, ross) -> tuple[list[str], dict]:
                    f"{nl['wall_s']:.2f} s, ours Exudyn linear {li['wall_s']:.2f} s, numpy linear {npl['wall_s']:.2f} s, "
                    f"ROSS {r['wall_s']:.2f} s (the first ROSS run of a process includes numba compilation)")
         summary[kind] = dict(worst_rms_diff_pct=worst)
+        series[kind] = dict(ross=r.get("series"), exudyn_linear=li, mbs=nl)
+    if args.figure:
+        save_figure_atomic(time_figure(series, case), args.figure)
+        out.append(f"\nFigure: `{args.figure}`")
     return out, summary
+
+
+def time_figure(series: dict, case, window_s: float = 0.02):
+    """Mesh deflection and gear-1 y over the last ``window_s`` [s]: ROSS, ours (Exudyn linear, MBS)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    kinds = [k for k in ("const", "tvms") if k in series]
+    fig, axes = plt.subplots(2, len(kinds), figsize=(6.2 * len(kinds), 6.4), squeeze=False)
+    titles = {"const": "constant mesh stiffness", "tvms": "ROSS TVMS"}
+    for j, kind in enumerate(kinds):
+        d = series[kind]
+        for i, (ch, label) in enumerate((("mesh_deflection", "mesh deflection δ [µm]"), ("gear1.y", "gear 1 y [µm]"))):
+            ax = axes[i, j]
+            for name, res, style in (("ours, Exudyn MBS", d["mbs"], dict(color="0.6", lw=2.5)),
+                                     ("ours, Exudyn linear", d["exudyn_linear"], dict(color="C0", lw=1.2)),
+                                     ("ROSS 3.1.0", d["ross"], dict(color="C3", lw=1.0, ls="--"))):
+                if res is None:
+                    continue
+                t = np.asarray(res["time"])
+                y = np.asarray(res["channels"][ch] if "channels" in res else res[ch])
+                w = t >= t[-1] - window_s
+                ax.plot(t[w], 1e6 * y[w], label=name, **style)
+            ax.set_ylabel(label)
+            ax.grid(alpha=0.3)
+            if i == 0:
+                ax.set_title(f"{titles[kind]}, {case.speed_rpm:g} rpm")
+            else:
+                ax.set_xlabel("time [s]")
+        axes[0, j].legend(fontsize=8, loc="upper right")
+    fig.tight_layout()
+    return fig
 
 
 def main(argv=None) -> int:
@@ -160,6 +199,8 @@ def main(argv=None) -> int:
     ap.add_argument("--skip-tvms", action="store_true")
     ap.add_argument("--out-md", default=None)
     ap.add_argument("--out-json", default=None)
+    ap.add_argument("--figure", default=None, help="PNG of the time responses (ours vs ROSS), e.g. "
+                    "validation/figures/ross_time_response.png")
     args = ap.parse_args(argv)
     spec = R.ross_spec(modal_elements=sorted({10, args.ross_modal_elements}),
                        single_elements=sorted({20, args.ross_single_elements}), n_modes=args.n_modes)
