@@ -71,11 +71,17 @@ class Simulation:
     quiet : no progress bar
     t_end : override of the scenario's simulated time [s]
     housing_formulation : 'linear' (default) or 'ffrf' — see :func:`gearbox_mbs.mbs.housing.add_housing`
+    housing_element : 'tet10' | 'tet4' | None — finite element of a housing given as a mesh level; None = the
+        level's prediction default (:data:`gearbox_mbs.fem.housing.DEFAULT_GEARBOX_ELEMENT`: 'tet10', since
+        linear tets lock in the housing walls and give a first mode ≈ 2× too high, validation/housing.md).
+        'tet4' is the fast choice for tests that only check plumbing. For a reduced housing object the
+        element is the object's (a different explicit value raises ValueError). Recorded in the results
+        metadata (``housing_element``, with ``housing_f1_hz``, the reduced housing's first frequency).
     """
 
     def __init__(self, gearbox: GearTrain, scenario: Scenario, housing="rigid", solver: SolverSettings | None = None,
                  output: OutputSettings | None = None, quiet: bool = False, t_end: float | None = None,
-                 housing_formulation: str = "linear"):
+                 housing_formulation: str = "linear", housing_element: str | None = None):
         if not isinstance(gearbox, GearTrain):
             raise ParameterError("gearbox", type(gearbox).__name__, "must be a GearTrain")
         if not isinstance(scenario, Scenario):
@@ -89,6 +95,7 @@ class Simulation:
         self.scenario = scenario
         self.housing = housing
         self.housing_formulation = check_choice("housing_formulation", housing_formulation, ("linear", "ffrf"))
+        self.housing_element = self._resolve_element(housing, housing_element)
         self.solver = solver or scenario.solver
         if not isinstance(self.solver, SolverSettings):
             raise ParameterError("solver", type(self.solver).__name__, "must be a SolverSettings")
@@ -96,13 +103,30 @@ class Simulation:
         self.quiet = quiet
         self.model = None
 
+    @staticmethod
+    def _resolve_element(housing, element):
+        """The housing's finite element ('tet4' | 'tet10'), or None for the rigid housing."""
+        from gearbox_mbs.fem.housing import ELEMENTS, default_element
+
+        if element is not None:
+            check_choice("housing_element", element, ELEMENTS)
+        if housing is None or (isinstance(housing, str) and housing == "rigid"):
+            return None
+        if isinstance(housing, str):
+            return element or default_element(housing)
+        own = (getattr(housing, "settings", None) or {}).get("element")
+        if element is not None and own is not None and element != own:
+            raise ParameterError("housing_element", element, f"must be {own!r} (the element of the given reduced "
+                                                              "housing) or None")
+        return own or element
+
     def _housing_object(self):
         if self.housing is None or (isinstance(self.housing, str) and self.housing == "rigid"):
             return None
         if isinstance(self.housing, str):
             from gearbox_mbs.fem.housing import load_housing
 
-            return load_housing(self.housing)
+            return load_housing(self.housing, element=self.housing_element)
         return self.housing
 
     def build(self):
@@ -138,7 +162,8 @@ class Simulation:
         meta = dict(
             gearbox=_jsonable(self.gearbox), scenario=self.scenario.describe(), solver=_jsonable(self.solver),
             housing=self.housing if isinstance(self.housing, str) else type(self.housing).__name__,
-            housing_formulation=self.housing_formulation,
+            housing_formulation=self.housing_formulation, housing_element=self.housing_element,
+            housing_f1_hz=(float(model.housing.housing.f_reduced_hz[0]) if model.housing is not None else None),
             versions=dict(exudyn=exudyn_version(), numpy=np.__version__,
                           python=platform.python_version()),
             seed=self.scenario.seed, message=raw["message"], t_reached=raw["t_reached"],

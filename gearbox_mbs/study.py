@@ -127,6 +127,9 @@ class StudySettings:
     ----------
     level : 'test' | 'coarse' | 'full' — model size of the scenario scripts
     housing : 'rigid' | 'coarse' | 'full' — housing model (rigid gives no housing accelerations)
+    housing_element : 'tet10' | 'tet4' | None — finite element of the flexible housing; None = the level's
+        prediction default (:data:`gearbox_mbs.fem.housing.DEFAULT_GEARBOX_ELEMENT`, tet10: tet4 locks in the
+        housing walls). Stored resolved (None for the rigid housing), so runs of two elements never share a table.
     t_end : simulated time [s]; None = the level's default (:data:`LEVEL_DEFAULTS`)
     steady_start : start of the steady-state window [s]; None = the level's default, at most t_end / 2;
         the window t_end − steady_start must be at least :data:`MIN_STEADY_S`
@@ -136,10 +139,14 @@ class StudySettings:
     housing: str = "coarse"
     t_end: float | None = None
     steady_start: float | None = None
+    housing_element: str | None = None
 
     def __post_init__(self):
         check_choice("level", self.level, LEVELS)
         check_choice("housing", self.housing, HOUSINGS)
+        from gearbox_mbs.fem.housing import ELEMENTS, default_element
+        el = None if self.housing_element is None else check_choice("housing_element", self.housing_element, ELEMENTS)
+        object.__setattr__(self, "housing_element", None if self.housing == "rigid" else (el or default_element(self.housing)))
         t_def, s_def = LEVEL_DEFAULTS[self.level]
         t_end = t_def if self.t_end is None else check_real("t_end", self.t_end, 0.0, 100.0, lo_open=True, unit="s")
         ss = min(s_def, 0.5 * t_end) if self.steady_start is None else \
@@ -196,7 +203,7 @@ def run_case(name: str, settings: StudySettings, out_dir, quiet: bool = True) ->
     gb, sc = case_setup(name, settings.level)
     sc = sc.with_(t_end=settings.t_end, steady_start=settings.steady_start)
     t0 = time.perf_counter()
-    res = Simulation(gb, sc, housing=settings.housing, quiet=quiet).run()
+    res = Simulation(gb, sc, housing=settings.housing, quiet=quiet, housing_element=settings.housing_element).run()
     res.metadata["study"] = {"case": name, "script": CASES.get(name, "tilt_0p03deg"),
                              "settings": settings.describe()}
     res.save(results_path(out_dir, name))
@@ -207,7 +214,7 @@ def run_case(name: str, settings: StudySettings, out_dir, quiet: bool = True) ->
 def sweep_case(params: dict, seed: int) -> dict:
     """Runner for :func:`gearbox_mbs.sweep.run_sweep` (parallel study): one case, results into ``out_dir``."""
     s = StudySettings(level=params["level"], housing=params["housing"], t_end=params["t_end"],
-                      steady_start=params["steady_start"])
+                      steady_start=params["steady_start"], housing_element=params.get("housing_element"))
     info = run_case(params["case"], s, params["out_dir"], quiet=True)
     if info["status"] != "ok":
         raise RuntimeError(f"case {params['case']} failed: {info['message']}")
@@ -509,11 +516,16 @@ def table_csv_rows(rows: list[dict]) -> list[dict]:
             for r in rows]
 
 
+def _housing_label(settings: StudySettings) -> str:
+    """'coarse tet10', 'full tet4', 'rigid'."""
+    return settings.housing if settings.housing_element is None else f"{settings.housing} {settings.housing_element}"
+
+
 def table_markdown(rows: list[dict], settings: StudySettings | None = None, wall: dict | None = None) -> str:
     """The comparison table as Markdown (one line per row)."""
     lines = []
     if settings is not None:
-        lines.append(f"Study run: level `{settings.level}`, housing `{settings.housing}`, t_end {settings.t_end:g} s, "
+        lines.append(f"Study run: level `{settings.level}`, housing `{_housing_label(settings)}`, t_end {settings.t_end:g} s, "
                      f"steady-state window from {settings.steady_start:g} s.\n")
     lines += ["| quantity | case | seed | ours | ours L / R | unit | reason where they differ |",
               "|---|---|---|---|---|---|---|"]
@@ -551,7 +563,7 @@ def figure_gmf(metrics: dict, settings: StudySettings | None = None):
         a.set_xticks(x, cases, rotation=20)
         a.legend(fontsize=8)
     if settings is not None:
-        fig.suptitle(f"seed 002/003 study — level {settings.level}, housing {settings.housing}, "
+        fig.suptitle(f"seed 002/003 study — level {settings.level}, housing {_housing_label(settings)}, "
                      f"t_end {settings.t_end:g} s")
     return fig
 
@@ -662,6 +674,11 @@ def run_study(cases="all", settings: StudySettings | None = None, out_dir="out/s
     out.mkdir(parents=True, exist_ok=True)
     info = {n: {"status": "ok", "skipped": True, "wall_s": 0.0} for n in names if finished(results_path(out, n), settings)}
     todo = [n for n in names if n not in info]
+    if todo and settings.housing != "rigid":
+        # reduce the housing once here (first time: ≈ 30–40 s for coarse tet10, then cached) instead of in
+        # every worker at the same time
+        from gearbox_mbs.fem.housing import load_housing
+        load_housing(settings.housing, element=settings.housing_element)
     if todo and workers > 1 and len(todo) > 1:
         info.update(_run_parallel(todo, settings, out, workers, quiet))
     elif todo:
@@ -702,7 +719,9 @@ def _run_parallel(todo, settings: StudySettings, out: Path, workers: int, quiet:
     from gearbox_mbs.sweep import case_path, run_sweep, sweep_from_dict
     sw = sweep_from_dict({"name": "study", "runner": "gearbox_mbs.study:sweep_case",
                           "base": {"level": settings.level, "housing": settings.housing, "t_end": settings.t_end,
-                                   "steady_start": settings.steady_start, "out_dir": str(out.resolve())},
+                                   "steady_start": settings.steady_start, "out_dir": str(out.resolve()),
+                                   **({"housing_element": settings.housing_element}
+                                      if settings.housing_element is not None else {})},
                           "list": {"case": list(todo)}})
     for c in sw.cases():   # a record without its results file (deleted): run it again
         case_path(out / "sweep", c.id).unlink(missing_ok=True)

@@ -276,7 +276,7 @@ def _results_of(ret, out_path: Path) -> tuple[dict, dict]:
 
 
 #: parameters the adapter itself understands for a ``gearbox(level)`` + ``scenario(level)`` script
-STANDARD_KEYS = ("level", "housing", "t_end_s", "mesh", "tilt_deg", "tilt_gear", "tilt_half", "tilt_plane",
+STANDARD_KEYS = ("level", "housing", "housing_element", "t_end_s", "mesh", "tilt_deg", "tilt_gear", "tilt_half", "tilt_plane",
                  "tilt_rotating", "eccentricity_m", "eccentric_gear", "eccentric_half", "eccentricity_phase_deg",
                  "crowning_m", "crowning_gear")
 
@@ -325,6 +325,7 @@ def _run_standard(mod, p: dict, seed: int, out_path: Path):
     from gearbox_mbs.simulation import Simulation
     level = p.pop("level", "full")
     housing = p.pop("housing", "rigid")
+    housing_element = p.pop("housing_element", None)     # None: the level's default (tet10)
     t_end = p.pop("t_end_s", None)
     gb = mod.gearbox(level)
     sc = mod.scenario(level)
@@ -340,7 +341,7 @@ def _run_standard(mod, p: dict, seed: int, out_path: Path):
     merged = {k: tuple(v) for k, v in dict(sc.deviations).items()}
     merged[mesh] = merged.get(mesh, ()) + devs
     sc = sc.with_(deviations=merged, seed=int(seed) % 2**63, **p)
-    res = Simulation(gb, sc, housing=housing, quiet=True, t_end=t_end).run()
+    res = Simulation(gb, sc, housing=housing, quiet=True, t_end=t_end, housing_element=housing_element).run()
     res.save(out_path)
     return out_path
 
@@ -367,7 +368,8 @@ def run_scenario_case(params: dict, seed: int, workdir: Path | None = None, swee
       dict or as keywords) and optionally ``seed``, ``out`` (results path) and ``quiet``, returning the results
       path, a results object with ``.save(path)``, a dict of arrays or ``None`` (then ``out`` is read); or
     - ``gearbox(level)`` and ``scenario(level)`` (the pattern of ``models/scenarios/*.py``): the adapter then
-      pops ``level`` ("full"), ``housing`` ("rigid"), ``t_end_s``, ``mesh`` (first mesh) and the deviation
+      pops ``level`` ("full"), ``housing`` ("rigid"), ``housing_element`` (None: the level's default, tet10),
+      ``t_end_s``, ``mesh`` (first mesh) and the deviation
       parameters of :func:`standard_deviations` (defaults: :data:`gearbox_mbs.study.SEED_DEVIATIONS`, the
       scenario scripts' definition — output gear, half L, tilt turning with the gear), adds those
       deviations to the scenario's own, applies the

@@ -1,4 +1,5 @@
-"""``gearbox-mbs run SCENARIO.py [--housing rigid|coarse|full] [--t-end S] [--out FILE.npz] [--quiet] [--json]``.
+"""``gearbox-mbs run SCENARIO.py [--housing rigid|coarse|full] [--housing-element tet10|tet4] [--t-end S]
+[--out FILE.npz] [--quiet] [--json]``.
 
 The scenario script defines ``scenario(level) -> Scenario`` and ``gearbox(level) -> GearTrain`` (or a
 module attribute ``GEARBOX``); ``--level`` picks the model size ('coarse' by default: shafts of 20/21
@@ -18,6 +19,9 @@ def add_arguments(parser) -> None:
                         help="housing model (default rigid: bearings to ground)")
     parser.add_argument("--housing-formulation", default="linear", choices=["linear", "ffrf"],
                         help="flexible housing as a fixed-base linear superelement (default) or an FFRF body")
+    parser.add_argument("--housing-element", default=None, choices=["tet10", "tet4"],
+                        help="finite element of the flexible housing (default tet10, quadratic: linear tets "
+                             "lock in the housing walls, first mode ~2x too high; tet4 only for quick checks)")
     parser.add_argument("--t-end", type=float, default=None, help="simulated time [s] (default: the scenario's)")
     parser.add_argument("--out", default=None, help="results file (.npz); default <scenario name>.npz")
     parser.add_argument("--level", default="coarse",
@@ -61,11 +65,13 @@ def run(args) -> int:
     gb = _call(mod, "gearbox", args.level)
     out = args.out or f"{sc.name}.npz"
     sim = Simulation(gb, sc, housing=args.housing, quiet=args.quiet or args.json, t_end=args.t_end,
-                     housing_formulation=args.housing_formulation)
+                     housing_formulation=args.housing_formulation,
+                     housing_element=getattr(args, "housing_element", None))
     res = sim.run()
     path = res.save(out)
     mf = {k.split(".", 1)[1]: res.mean(k) for k in res.channels if k.startswith("mesh_force.")}
     summary = dict(status=res.status, out=path, scenario=sc.name, housing=args.housing,
+                   housing_element=res.metadata.get("housing_element"),
                    t_end=float(res.time[-1]) if len(res.time) else 0.0, steps=res.stats.get("steps"),
                    wall_s=res.stats.get("wall_s"), ms_per_step=res.stats.get("ms_per_step"),
                    newton_iterations=res.stats.get("newton_iterations"), message=res.metadata.get("message", ""),

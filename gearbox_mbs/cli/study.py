@@ -1,5 +1,5 @@
-"""``gearbox-mbs study [--level test|coarse|full] [--housing rigid|coarse|full] [--cases NAME,...] [--t-end S]
-[--out DIR] [--workers N] [--quiet] [--json]``: the seed 002/003 error-scenario study (:mod:`gearbox_mbs.study`).
+"""``gearbox-mbs study [--level test|coarse|full] [--housing rigid|coarse|full] [--housing-element tet10|tet4]
+[--cases NAME,...] [--t-end S] [--out DIR] [--workers N] [--quiet] [--json]``: the seed 002/003 error-scenario study (:mod:`gearbox_mbs.study`).
 
 Runs the cases (default: all seven — perfect, tilt, eccentricity, crowning_tilt, crowning_eccentricity,
 field_226hz, field_177hz; add ``tilt_sweep`` for the tilt sweep), skips cases whose results file in DIR already
@@ -17,6 +17,9 @@ def add_arguments(parser) -> None:
     parser.add_argument("--housing", default="coarse", choices=["rigid", "coarse", "full"],
                         help="housing model (default coarse: the committed coarse mesh; rigid gives no "
                              "housing accelerations)")
+    parser.add_argument("--housing-element", default=None, choices=["tet10", "tet4"],
+                        help="finite element of the flexible housing (default tet10, quadratic; tet4 locks in "
+                             "the housing walls: first mode ~2x too high, only for quick checks)")
     parser.add_argument("--cases", default="all",
                         help="comma-separated case names, 'all' (default) and/or 'tilt_sweep'")
     parser.add_argument("--t-end", type=float, default=None,
@@ -33,7 +36,8 @@ def run(args) -> int:
     from gearbox_mbs.cli import emit_json
     from gearbox_mbs.study import StudySettings, run_study
 
-    settings = StudySettings(level=args.level, housing=args.housing, t_end=args.t_end)
+    settings = StudySettings(level=args.level, housing=args.housing, t_end=args.t_end,
+                             housing_element=getattr(args, "housing_element", None))
     rep = run_study(args.cases, settings, args.out, workers=args.workers, quiet=args.quiet or args.json,
                     figures=not args.no_figures)
     ok = all(c["status"] == "ok" for c in rep.cases.values())

@@ -25,6 +25,19 @@ from gearbox_mbs.fem.tet_fe import STEEL, Material, stiffness_mass
 
 MESH_DIR = Path(__file__).resolve().parents[2] / "meshes"
 LEVELS = ("coarse", "full")
+ELEMENTS = ("tet4", "tet10")
+
+#: element of the *gearbox* housing per mesh level when the caller does not choose one (Simulation, `run`,
+#: `study`, sweeps). Linear tets lock in the 50 mm walls (first base-clamped mode: coarse tet4 298.5 Hz,
+#: full tet4 251.5 Hz against coarse tet10 145.6 Hz and full tet10 (61k nodes) 138.7 Hz — validation/housing.md),
+#: so predictions use quadratic tets; tet4 stays available (and is load_housing's own default, the fast
+#: element of the FE/reduction tests). Costs: validation/housing.md "Element choice".
+DEFAULT_GEARBOX_ELEMENT = {"coarse": "tet10", "full": "tet10"}
+
+
+def default_element(level_or_file) -> str:
+    """The gearbox housing element of a mesh level (:data:`DEFAULT_GEARBOX_ELEMENT`; ``"tet10"`` for a file)."""
+    return DEFAULT_GEARBOX_ELEMENT.get(str(level_or_file), "tet10")
 
 
 def _generator():

@@ -10,7 +10,7 @@ figures; no numbers to compare against are given, so this case provides the simu
 
 Usage::
 
-    gearbox-mbs run models/scenarios/field_226hz.py --housing coarse --out field_226hz.npz
+    gearbox-mbs run models/scenarios/field_226hz.py --housing coarse --out field_226hz.npz   # tet10 housing
     gearbox-mbs compare field_226hz.npz MEASURED.csv --measured-channel acc --normalise gmf --out cmp226
 """
 
@@ -42,8 +42,9 @@ def scenario(level: str = "coarse"):
 
 
 def housing_spectrum_figure(sc, mesh_frequency_hz: float):
-    """Run ``sc`` on the coarse gearbox with the coarse housing and plot the spectrum of the first housing
-    acceleration channel (the mesh force if there is none) up to 4 × ``mesh_frequency_hz`` [Hz]."""
+    """Run ``sc`` on the coarse gearbox with the coarse housing (the prediction default element, tet10) and
+    plot the spectrum of the first housing acceleration channel (the mesh force if there is none) up to
+    4 × ``mesh_frequency_hz`` [Hz]."""
     from gearbox_mbs.plotting import results_spectra_figure
     from gearbox_mbs.simulation import Simulation
 
