@@ -17,8 +17,12 @@ def coarse_mesh():
 
 @pytest.fixture(scope="module")
 def coarse():
-    """The coarse housing, 30 modes (the reduction cache; its correctness is tests/test_housing.py's)."""
-    return fh.load_housing("coarse", n_modes=30)
+    """The coarse housing, 30 modes (the reduction cache; its correctness is tests/test_housing.py's).
+
+    tet4 on purpose: these tests check the superelement plumbing against the same reduced model, not the
+    housing's physics, and the tet4 reduction costs ≈ 3 s against 30–40 s for the gearbox's default tet10
+    on an empty cache (validation/housing.md)."""
+    return fh.load_housing("coarse", n_modes=30, element="tet4")
 
 
 @pytest.fixture(scope="module")
