@@ -128,3 +128,25 @@ def test_lumped_model_uses_the_same_offset(built):
         th2 = math.atan2(-n[0], n[1]) - e2[1]
         g = hm.law.gap(om3 * t, th2)[0]
         np.testing.assert_allclose(e_l[i], -g, rtol=0, atol=1e-15)
+
+
+@pytest.mark.slow        # Exudyn 0.3 s at the test level (≈ 50 s wall) + the lumped model (≈ 2 s)
+def test_rigid_limit_runout_response_agrees_with_the_lumped_model():
+    """2 µm run-out of G3, rigid-shaft limit of the Exudyn train (bearings at the half centres) against the
+    lumped model with the same output boundary (torque loads): the 50 Hz lines of the G3 and outer mesh forces
+    and of the G3 centre. Measured within 4 %; band 10 %: the Exudyn shafts are 48× steel, not rigid, G3 is
+    speed-controlled through its stub (lumped: constant torque), the core's mesh damping follows k(t), and the
+    lightly damped 61 Hz antiphase mode (idler paths counter-rotating, G3 translating along the line of
+    action) still beats with the 50 Hz response by ±2 % in the lumped model over 0.4–1.5 s."""
+    from models.studies.power_split_exudyn import runout_exudyn, runout_lumped
+
+    ex = runout_exudyn("G3", E, 0.0, variant="rigid", level="test", t_end=0.3, window_s=0.1)
+    lm = runout_lumped("G3", E, 0.0, rigid=True, loads="torques", n_slices=ex["slices"])
+    for k in ("mesh_force.G2-G3.L", "mesh_force.G3-G4.L", "mesh_force.G1-G2.L"):
+        assert ex["lines"][k][0] == pytest.approx(lm["lines"][k][0], rel=0.10), k
+    c_ex = math.hypot(ex["lines"]["centre.G3.L.x"][0], ex["lines"]["centre.G3.L.y"][0])
+    c_l = math.hypot(lm["lines"]["centre.G3.L.x"][0], lm["lines"]["centre.G3.L.y"][0])
+    assert c_ex == pytest.approx(c_l, rel=0.10)
+    # the two G3 meshes answer in antiphase (same offset, antiparallel lines of action)
+    d = ex["lines"]["mesh_force.G2-G3.L"][1] - ex["lines"]["mesh_force.G3-G4.L"][1]
+    assert math.cos(d) == pytest.approx(-1.0, abs=0.02)

@@ -18,6 +18,9 @@ lumped model's half bodies (the same bodies, see ``seed.gearbox(gear_body='root'
 Run: ``python models/studies/power_split_exudyn.py [--level coarse] [--t-end S] [--results FILE.npz]``
 (without ``--results`` it runs the scenario: coarse, 0.25 s = 16 000 steps, measured 102 s wall / 58 s CPU
 on the shared 2 cores; ``--rigid`` adds the rigid-shaft comparison, ≈ 2.5 min more).
+``--runout`` instead runs the 2 µm G3 run-out in the Exudyn rigid limit and steel model (test level, 0.3 s,
+≈ 50 s each) beside the lumped model with the matching boundaries (:func:`runout_exudyn`,
+:func:`runout_lumped`; discussion in ``validation/seed001_power_split.md``).
 """
 
 from __future__ import annotations
@@ -214,6 +217,131 @@ def rigid_limit_comparison(level: str = "test", t_end: float | None = None, quie
     return {"exudyn": ex, "lumped": lr, "rows": rows}
 
 
+# ------------------------------------------------------------------------------------ run-out of one gear
+def runout_deviations(train, eccentricity: dict) -> dict:
+    """Scenario deviations for whole-gear run-outs, gear name → (e [m], ψ₀ [rad] from +x at t = 0, the lumped
+    model's convention): :func:`gearbox_mbs.mbs.builder.gear_eccentricity_deviations` (every mesh and half of
+    the gear, ψ measured from each mesh's centre line)."""
+    from gearbox_mbs.mbs.builder import gear_eccentricity_deviations
+
+    return gear_eccentricity_deviations(train, eccentricity)
+
+
+def torque_loaded(model, load_stiffness: float = 1e3):
+    """The lumped model with the Exudyn model's output boundary: G1 and G5 carry their static load torque
+    (half of the output torque each, on the output side) instead of a load shaft to constant speed; a token
+    ``load_stiffness`` [N·m/rad] (≪ the 1e7 of the load shafts) keeps the free rotation of the train regular."""
+    t_out = seed.pinion_torques(model.gear(model.input_gear).torque)["G1-G2"]
+    gears = tuple(replace(g, torque=-t_out, torque_side=g.load_side, load_stiffness=load_stiffness)
+                  if g.name in seed.LOAD_SHAFTS else g for g in model.gears)
+    return replace(model, gears=gears)
+
+
+def stub_series_supports(model, bearing_z: float = seed.BEARING_Z, kappa: float = 0.886):
+    """The lumped model with the Exudyn steel model's lateral support of each half: its bearing (1 per half)
+    in series with the bore-diameter shaft stub from the gear face to the bearing at ±``bearing_z`` [m], as a
+    cantilever clamped at the gear body (bending L³/(3EI) + shear L/(κGA), κ [-] of a solid circle). An
+    estimate (the gear body taken rigid, no tilt coupling): G3 6.6e8 N/m per half instead of 1e9."""
+    length = bearing_z - (seed.FACE_WIDTH + 0.5 * seed.GROOVE_WIDTH)
+    E, G = seed.STEEL.youngs_modulus, seed.STEEL.shear_modulus
+    gears = []
+    for g in model.gears:
+        d = seed.TEETH_BORE[g.name][1]
+        i, a = math.pi * d**4 / 64.0, math.pi * d * d / 4.0
+        c = length**3 / (3 * E * i) + length / (kappa * G * a) + 1.0 / g.bearing_radial_stiffness
+        gears.append(replace(g, bearing_radial_stiffness=1.0 / c))
+    return replace(model, gears=tuple(gears))
+
+
+RUNOUT_CHANNELS = ("mesh_force.G2-G3.L", "mesh_force.G3-G4.L", "mesh_force.G1-G2.L", "mesh_force.G4-G5.L",
+                   "dte.G2-G3.L", "centre.G3.L.x", "centre.G3.L.y")
+
+
+def shaft_line(t, x, f_hz: float, t_start: float) -> tuple[float, float]:
+    """Amplitude [unit of x] and phase [rad] of the line at ``f_hz`` [Hz] over whole periods after ``t_start`` [s]."""
+    from gearbox_mbs.signal import line_component
+
+    z = line_component(t, x, f_hz, t_start)
+    return abs(z), float(np.angle(z))
+
+
+def runout_exudyn(gear: str = "G3", e: float = 2e-6, phase: float = 0.0, *, variant: str = "steel",
+                  level: str = "test", t_end: float = 0.3, window_s: float = 0.1, speed_rpm: float | None = None,
+                  quiet: bool = True) -> dict:
+    """Run-out ``e`` [m] (phase ``phase`` [rad], from +x at t = 0) of one gear in the Exudyn model → the lines at
+    that gear's shaft frequency over the last ``window_s`` [s] of a ``t_end`` [s] run.
+
+    ``variant='steel'``: :func:`models.scenarios.power_split.gearbox` (steel shafts, bearings at ±0.26 m);
+    ``'rigid'``: :func:`rigid_exudyn_train` (bearings at the half centres, stiff shafts, as the lumped model).
+    ``speed_rpm`` [1/min] overrides the G3 speed. Returns {'lines': {channel: (amplitude [N, m], phase [rad])},
+    'extremes': {channel: (min, max) over the window}, 'f_hz', 'stats', 'variant', 'slices'}.
+    """
+    from gearbox_mbs.simulation import Simulation
+    from models.scenarios import power_split as sc
+
+    if variant not in ("steel", "rigid"):
+        raise ValueError(f"variant = {variant!r} is invalid: must be 'steel' or 'rigid'")
+    train = rigid_exudyn_train(level) if variant == "rigid" else sc.gearbox(level)
+    rpm = seed.INPUT_SPEED_RPM if speed_rpm is None else float(speed_rpm)
+    scen = sc.scenario(level).with_(deviations=runout_deviations(train, {gear: (e, phase)}), t_end=t_end,
+                                    steady_start=t_end - window_s, speed_rpm=rpm)
+    ex = Simulation(train, scen, quiet=quiet).run()
+    z = {k: v[0] for k, v in seed.TEETH_BORE.items()}
+    f_gear = rpm / 60.0 * z["G3"] / z[gear]
+    lines = {k: shaft_line(ex.time, ex[k], f_gear, t_end - window_s) for k in RUNOUT_CHANNELS}
+    sel = ex.window()
+    extremes = {k: (float(np.min(ex[k][sel])), float(np.max(ex[k][sel]))) for k in RUNOUT_CHANNELS}
+    return {"lines": lines, "extremes": extremes, "f_hz": f_gear, "stats": dict(ex.stats), "variant": variant,
+            "slices": train.meshes[0].slices_per_half, "gear": gear, "e": e, "phase": phase, "rpm": rpm}
+
+
+def runout_lumped(gear: str = "G3", e: float = 2e-6, phase: float = 0.0, *, rigid: bool = False,
+                  loads: str = "torques", supports: str = "bearings", n_slices: int = 6,
+                  speed_rpm: float | None = None, t_end: float = 0.4, window_s: float = 0.1,
+                  quiet: bool = True) -> dict:
+    """The same run-out in the lumped model → {'lines', 'f_hz', 'modes_hz' (natural frequencies 40–70 Hz)}.
+
+    ``rigid``: :func:`rigid_lumped_model` (stiffened grooves, phases 0) instead of the default lumped model;
+    ``loads``: 'torques' (the Exudyn outputs' boundary, :func:`torque_loaded`) or 'shafts' (the lumped default,
+    load shafts to constant speed); ``supports``: 'bearings' (at the half centres) or 'stubs'
+    (:func:`stub_series_supports`, the steel model's outboard bearings through the shaft stubs).
+    """
+    from gearbox_mbs.reduced.power_split import natural_frequencies, simulate
+
+    lm = rigid_lumped_model(n_slices) if rigid else seed.lumped_model(n_slices=n_slices)
+    rpm = seed.INPUT_SPEED_RPM if speed_rpm is None else float(speed_rpm)
+    lm = replace(lm, input_speed_rpm=rpm, gears=tuple(
+        replace(g, eccentricity=e, eccentricity_phase=phase) if g.name == gear else g for g in lm.gears))
+    if loads == "torques":
+        lm = torque_loaded(lm)
+    elif loads != "shafts":
+        raise ValueError(f"loads = {loads!r} is invalid: must be 'torques' or 'shafts'")
+    if supports == "stubs":
+        lm = stub_series_supports(lm)
+    elif supports != "bearings":
+        raise ValueError(f"supports = {supports!r} is invalid: must be 'bearings' or 'stubs'")
+    z = {k: v[0] for k, v in seed.TEETH_BORE.items()}
+    f_gear = rpm / 60.0 * z["G3"] / z[gear]
+    lr = simulate(lm, t_end, 32, record_from=t_end - window_s, quiet=quiet)
+    lines = {k: shaft_line(lr.time, lr[k], f_gear, t_end - window_s) for k in RUNOUT_CHANNELS}
+    f = natural_frequencies(lm)
+    return {"lines": lines, "f_hz": f_gear, "modes_hz": [float(x) for x in f[(f > 40.0) & (f < 70.0)]],
+            "label": f"lumped{' rigid' if rigid else ''}, {loads}, {supports}"}
+
+
+def runout_table(rows) -> str:
+    """Markdown table of run-out lines: ``rows`` = ((label, result of :func:`runout_exudyn` or
+    :func:`runout_lumped`), …)."""
+    out = ["| model | f [Hz] | F G2-G3.L [N] | F G3-G4.L [N] | F G1-G2.L [N] | G3 centre [µm] | DTE G2-G3.L [µm] |",
+           "|---|---|---|---|---|---|---|"]
+    for label, r in rows:
+        ln = r["lines"]
+        cen = math.hypot(ln["centre.G3.L.x"][0], ln["centre.G3.L.y"][0]) * 1e6
+        out.append(f"| {label} | {r['f_hz']:.2f} | {ln['mesh_force.G2-G3.L'][0]:.0f} | {ln['mesh_force.G3-G4.L'][0]:.0f} "
+                   f"| {ln['mesh_force.G1-G2.L'][0]:.0f} | {cen:.2f} | {ln['dte.G2-G3.L'][0] * 1e6:.2f} |")
+    return "\n".join(out)
+
+
 # ------------------------------------------------------------------------------------------ tables
 def comparison_table(mx: dict, ml: dict | None = None) -> str:
     """Markdown: seed | lumped (ideal) | Exudyn per pair and half (mesh force, K_v, Γ, DTE)."""
@@ -283,7 +411,24 @@ if __name__ == "__main__":
     ap.add_argument("--t-end", type=float, default=None)
     ap.add_argument("--results", default=None, help="existing results file (skip the run)")
     ap.add_argument("--rigid", action="store_true", help="also run the rigid-shaft comparison")
+    ap.add_argument("--runout", action="store_true",
+                    help="only the 2 µm G3 run-out comparison (rigid limit and steel, test level, 0.3 s each)")
     a = ap.parse_args()
+    if a.runout:
+        rows = [("Exudyn rigid limit", runout_exudyn(variant="rigid", quiet=False)),
+                ("lumped rigid, torque loads", runout_lumped(rigid=True)),
+                ("lumped rigid, load shafts", runout_lumped(rigid=True, loads="shafts")),
+                ("Exudyn steel", runout_exudyn(variant="steel", quiet=False)),
+                ("lumped (default), load shafts", runout_lumped(loads="shafts")),
+                ("lumped, torque loads, stub supports", runout_lumped(supports="stubs"))]
+        print(runout_table(rows))
+        for label, r in rows:
+            if "modes_hz" in r:
+                print(f"{label}: natural frequencies 40–70 Hz {[round(f, 1) for f in r['modes_hz']]}")
+            if "extremes" in r:
+                lo, hi = r["extremes"]["mesh_force.G2-G3.L"]
+                print(f"{label}: mesh_force.G2-G3.L between {lo:.0f} and {hi:.0f} N in the window")
+        raise SystemExit(0)
     if a.results:
         res = Results.load(a.results)
     else:
