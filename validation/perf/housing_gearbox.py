@@ -7,12 +7,15 @@ the full housing (both as the default fixed-base linear superelement), optionall
 housing for a short run. Prints ms/step (wall and CPU of this process — the machine is shared, so the CPU
 figure is the comparable one), Newton iterations and Jacobians per step, the extrapolation to 1.5 s and
 the ratios to the rigid housing; ``--measure`` runs one configuration over the whole 1.5 s.
+``--elements tet4,tet10`` runs every flexible housing with each finite element (default tet4, the figures
+below the issue-4 tables; tet10 is the prediction default of the gearbox since the element study in
+validation/housing.md); ``--measure LEVEL:HOUSING[:ELEMENT]``.
 
 Usage::
 
     PYTHONPATH=. python validation/perf/housing_gearbox.py [--t-end 0.2] [--levels coarse,full]
-        [--housings rigid,coarse,full] [--ffrf-t-end 0.02] [--measure coarse:full] [--jacobian-every-step]
-        [--json FILE]
+        [--housings rigid,coarse,full] [--elements tet4,tet10] [--ffrf-t-end 0.02] [--measure coarse:full:tet10]
+        [--jacobian-every-step] [--json FILE]
 """
 
 from __future__ import annotations
@@ -48,20 +51,21 @@ def seed_run(level, t_end, quiet, housing="rigid", formulation="linear", jacobia
     return res, sc, time.perf_counter() - t0
 
 
-def run(level, housing, t_end, quiet, formulation="linear", housing_cache=None, jacobian_every_step=False):
-    """One gearbox run; returns its figures (dict)."""
+def run(level, housing, t_end, quiet, formulation="linear", housing_cache=None, jacobian_every_step=False,
+        element="tet4"):
+    """One gearbox run (flexible housing of finite ``element``); returns its figures (dict)."""
     n_in, n_out = LEVELS[level]
     h = housing
     t_load = 0.0
     if housing != "rigid":
         t0 = time.perf_counter()
-        if housing_cache is not None and housing in housing_cache:
-            h = housing_cache[housing]
+        if housing_cache is not None and (housing, element) in housing_cache:
+            h = housing_cache[(housing, element)]
         else:
             from gearbox_mbs.fem.housing import load_housing
-            h = load_housing(housing)
+            h = load_housing(housing, element=element)
             if housing_cache is not None:
-                housing_cache[housing] = h
+                housing_cache[(housing, element)] = h
         t_load = time.perf_counter() - t0
     res, sc, total = seed_run(level, t_end, quiet, h, formulation, jacobian_every_step)
     st = res.stats
@@ -70,6 +74,8 @@ def run(level, housing, t_end, quiet, formulation="linear", housing_cache=None, 
     F = res["mesh_force.pinion-gear.L"] + res["mesh_force.pinion-gear.R"]
     acc = [k for k in res.channels if k.startswith("housing_acc.")]
     return dict(level=level, elements=(n_in, n_out), housing=housing, formulation=formulation if housing != "rigid" else "-",
+                housing_element=element if housing != "rigid" else "-",
+                housing_f1_hz=res.metadata.get("housing_f1_hz"),
                 status=res.status, steps=st["steps"], t_end=t_end,
                 ms_per_step_wall=st["ms_per_step"], ms_per_step_cpu=st["cpu_ms_per_step"],
                 newton_per_step=st["newton_iterations"] / max(st["steps"], 1),
@@ -83,7 +89,8 @@ def run(level, housing, t_end, quiet, formulation="linear", housing_cache=None, 
 
 
 def _line(r, base=None):
-    s = (f"{r['level']:6s} housing {r['housing']:6s} {r['formulation']:6s} {r['status']}: {r['steps']} steps, "
+    s = (f"{r['level']:6s} housing {r['housing']:6s} {r['housing_element']:5s} {r['formulation']:6s} {r['status']}: "
+         f"{r['steps']} steps, "
          f"{r['ms_per_step_wall']:.2f} ms/step wall, {r['ms_per_step_cpu']:.2f} CPU, "
          f"{r['newton_per_step']:.2f} Newton it./step, {r['jacobians_per_step']:.2f} Jac./step; run {r['total_wall_s']:.1f} s "
          f"(build {r['build_s']:.1f} s, housing load {r['housing_load_s']:.1f} s); 1.5 s ⇒ "
@@ -91,6 +98,8 @@ def _line(r, base=None):
     if base is not None and r is not base:
         s += (f"; ratio to rigid: {r['ms_per_step_wall'] / base['ms_per_step_wall']:.2f} wall, "
               f"{r['ms_per_step_cpu'] / base['ms_per_step_cpu']:.2f} CPU")
+    if r.get("housing_f1_hz"):
+        s += f"; housing f1 {r['housing_f1_hz']:.1f} Hz"
     s += f"; mean F {r['mean_force'] / 1e3:.1f} kN, GMF F {r['gmf_force']:.0f} N, max rms housing acc {r['acc_rms_max']:.3g} m/s²"
     return s
 
@@ -100,9 +109,11 @@ def main(argv=None):
     ap.add_argument("--t-end", type=float, default=0.2, help="simulated time per configuration [s]")
     ap.add_argument("--levels", default="coarse,full")
     ap.add_argument("--housings", default="rigid,coarse,full")
+    ap.add_argument("--elements", default="tet4", help="finite elements of the flexible housings: tet4, tet10 or both")
     ap.add_argument("--ffrf-t-end", type=float, default=0.02,
                     help="simulated time of the FFRF comparison run (coarse shafts, coarse housing) [s]; 0: skip")
-    ap.add_argument("--measure", default="", help="LEVEL:HOUSING run over the whole 1.5 s, e.g. coarse:full")
+    ap.add_argument("--measure", default="",
+                    help="LEVEL:HOUSING[:ELEMENT] run over the whole 1.5 s, e.g. coarse:coarse:tet10 (element default tet4)")
     ap.add_argument("--jacobian-every-step", action="store_true",
                     help="modified Newton with a new Jacobian at every step (default: only when Newton stalls)")
     ap.add_argument("--json", default=None)
@@ -118,10 +129,11 @@ def main(argv=None):
     for lev in filter(None, a.levels.split(",")):
         base = None
         for hs in a.housings.split(","):
-            r = run(lev, hs, a.t_end, a.quiet, housing_cache=cache, jacobian_every_step=jac)
-            base = r if hs == "rigid" else base
-            out["runs"].append(r)
-            print(_line(r, base), flush=True)
+            for el in (["tet4"] if hs == "rigid" else a.elements.split(",")):
+                r = run(lev, hs, a.t_end, a.quiet, housing_cache=cache, jacobian_every_step=jac, element=el)
+                base = r if hs == "rigid" else base
+                out["runs"].append(r)
+                print(_line(r, base), flush=True)
     if a.ffrf_t_end > 0:
         rr = run("coarse", "rigid", a.ffrf_t_end, a.quiet, jacobian_every_step=jac)
         rl = run("coarse", "coarse", a.ffrf_t_end, a.quiet, housing_cache=cache, jacobian_every_step=jac)
@@ -133,8 +145,8 @@ def main(argv=None):
         print(f"FFRF / linear (coarse housing, {a.ffrf_t_end:g} s): {rf['ms_per_step_cpu'] / rl['ms_per_step_cpu']:.1f}× CPU "
               f"per step")
     if a.measure:
-        lev, hs = a.measure.split(":")
-        r = run(lev, hs, T_SEED, a.quiet, housing_cache=cache, jacobian_every_step=jac)
+        lev, hs, *el = a.measure.split(":")
+        r = run(lev, hs, T_SEED, a.quiet, housing_cache=cache, jacobian_every_step=jac, element=(el or ["tet4"])[0])
         r["measured"] = True
         out["measured"] = r
         print(f"MEASURED 1.5 s: {_line(r)}; whole run incl. build {r['total_wall_s'] + r['housing_load_s']:.1f} s wall",
