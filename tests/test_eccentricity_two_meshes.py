@@ -150,3 +150,24 @@ def test_rigid_limit_runout_response_agrees_with_the_lumped_model():
     # the two G3 meshes answer in antiphase (same offset, antiparallel lines of action)
     d = ex["lines"]["mesh_force.G2-G3.L"][1] - ex["lines"]["mesh_force.G3-G4.L"][1]
     assert math.cos(d) == pytest.approx(-1.0, abs=0.02)
+
+
+@pytest.mark.slow        # Exudyn 0.8 s at 300 r/min, test level (≈ 12 s wall)
+def test_quasi_static_runout_counter_rotates_the_idlers_and_leaves_g3_in_place():
+    """Slow rotation (G3 at 300 r/min: shaft line 5 Hz, ten times below the ≈ 50 Hz antiphase mode of the
+    steel model): the two G3 meshes see antiparallel gaps of amplitude e cos β_b, which the idler paths
+    (torque-loaded) follow by counter-rotating. So the rigid approach of each G3 mesh follows its gap — the
+    core's DTE channel (mean normal approach / cos β_b) carries a line of amplitude e, antiphase between the
+    meshes — while G3 itself does not translate and the mesh forces do not change. Estimates: the inertia of a
+    path (≈ 3.7 t on the line of action) needs M Ω² e ≈ 7 N; G3 moves by ≈ 2 M Ω² e / k_support ≈ 0.01 e."""
+    from models.studies.power_split_exudyn import runout_exudyn
+
+    r = runout_exudyn("G3", E, 0.0, variant="steel", level="test", t_end=0.8, window_s=0.4, speed_rpm=300.0)
+    ln = r["lines"]
+    assert ln["dte.G2-G3.L"][0] == pytest.approx(E, rel=0.03)       # F/k and G3 motion parts ≲ 1 %
+    c = math.hypot(ln["centre.G3.L.x"][0], ln["centre.G3.L.y"][0])
+    assert c < 0.05 * E
+    for k in ("mesh_force.G2-G3.L", "mesh_force.G3-G4.L", "mesh_force.G1-G2.L"):
+        assert ln[k][0] < 50.0, k                                    # of a 7.56 kN mean
+    d = ln["mesh_force.G2-G3.L"][1] - ln["mesh_force.G3-G4.L"][1]
+    assert math.cos(d) == pytest.approx(-1.0, abs=0.05)

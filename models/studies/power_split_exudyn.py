@@ -258,11 +258,22 @@ RUNOUT_CHANNELS = ("mesh_force.G2-G3.L", "mesh_force.G3-G4.L", "mesh_force.G1-G2
 
 
 def shaft_line(t, x, f_hz: float, t_start: float) -> tuple[float, float]:
-    """Amplitude [unit of x] and phase [rad] of the line at ``f_hz`` [Hz] over whole periods after ``t_start`` [s]."""
-    from gearbox_mbs.signal import line_component
-
-    z = line_component(t, x, f_hz, t_start)
-    return abs(z), float(np.angle(z))
+    """Amplitude [unit of x] and phase [rad] (A cos(2πf t + φ)) of the line at ``f_hz`` [Hz] after ``t_start``
+    [s]: least-squares fit of cos, sin, a constant and a linear drift over the whole periods in the window
+    (unbiased for a few periods; removing the trend first would take up to 0.6/n² of a line seen over n
+    periods)."""
+    t, x = np.asarray(t, float), np.asarray(x, float)
+    keep = t >= t_start - 1e-9
+    tt, xx = t[keep], x[keep]
+    n = int(np.floor((tt[-1] - tt[0]) * f_hz + 1e-6))
+    if n < 1:
+        raise ValueError(f"f_hz = {f_hz} is invalid: the window after t_start = {t_start} s holds no whole period")
+    keep = tt <= tt[0] + n / f_hz - 0.5 * (tt[1] - tt[0])
+    tt, xx = tt[keep], xx[keep]
+    w = 2.0 * np.pi * f_hz * tt
+    A = np.column_stack([np.cos(w), np.sin(w), np.ones_like(tt), tt - tt.mean()])
+    (a, b, _, _), *_ = np.linalg.lstsq(A, xx, rcond=None)
+    return float(math.hypot(a, b)), float(math.atan2(-b, a))
 
 
 def runout_exudyn(gear: str = "G3", e: float = 2e-6, phase: float = 0.0, *, variant: str = "steel",
