@@ -104,8 +104,8 @@ CASES = [(d, f, dv) for d in (1, -1) for f in ("drive", "back") for dv in (False
 def test_stiffness_jacobian_matches_finite_differences(seed002_pair, drive_sign, flank, devs):
     """∂(−Q)/∂q (no mesh damping: the only neglected term, c k ω d²g/dφ², is then absent) against central
     differences. A wrong sign of dg/dφ in the spin columns would be an error 2 |dg/dφ1| / (r_b1 cos β_b)
-    ≈ 2e-3 of the spin entries here; central differences are good to ≈ 1e-7 of the largest entry
-    (entries ~1e9 N/m, force round-off ~1e-12 relative over h = 1e-9)."""
+    ≈ 2e-3 of the spin entries here; measured agreement ≤ 7.3e-8 of the largest entry (central differences,
+    h = 1e-9, on entries ~1e9 N/m)."""
     law, geom = half_mesh(seed002_pair, drive_sign, "R" if devs else "L", devs=devs, mu=0.1 if flank == "drive" else 0.0)
     rng = np.random.default_rng(11 + drive_sign)
     t = 0.0137
@@ -127,9 +127,10 @@ def test_stiffness_jacobian_matches_finite_differences(seed002_pair, drive_sign,
 
 @pytest.mark.parametrize("drive_sign,flank,devs", CASES)
 def test_damping_jacobian_matches_finite_differences(seed002_pair, drive_sign, flank, devs):
-    """∂(−Q)/∂q_t with mesh damping c = 2e-6 s · k (the velocity enters linearly: exact up to round-off),
-    and ∂(−Q)/∂q with damping to the bound of the one neglected term, c k ω d²g/dφ² (≈ 1e-5 of the largest
-    entry here, measured in the drive-flank case with deviations)."""
+    """∂(−Q)/∂q_t with mesh damping c = 2e-6 s · k (the velocity enters linearly: exact up to round-off,
+    measured ≤ 5e-9 of the largest entry), and ∂(−Q)/∂q with damping, where the one neglected term
+    c k ω d²g/dφ² (gap curvature × nominal speed) adds ≈ 1e-7 of the largest entry here (measured 1.4e-7 with
+    deviations, ≤ 7e-8 without); the band 1e-5 stays far below a sign error of dg/dφ (≈ 2e-3)."""
     law, geom = half_mesh(seed002_pair, drive_sign, "L", devs=devs, damping=2e-6)
     rng = np.random.default_rng(5 - drive_sign)
     t = 0.0091
@@ -138,7 +139,7 @@ def test_damping_jacobian_matches_finite_differences(seed002_pair, drive_sign, f
     Jq = law.jacobian(t, q, qt, 1.0, 0.0)
     Jqfd, Jtfd = fd_jacobians(law, t, q, qt)
     assert np.abs(Jt - Jtfd).max() < 1e-6 * np.abs(Jtfd).max()
-    assert np.abs(Jq - Jqfd).max() < 5e-5 * np.abs(Jqfd).max()
+    assert np.abs(Jq - Jqfd).max() < 1e-5 * np.abs(Jqfd).max()
 
 
 @pytest.mark.slow        # compiles the numba kernel on the first run (≈ 15 s CPU, cached afterwards)
