@@ -190,6 +190,12 @@ def reduce_housing(mesh: TetMesh, n_modes: int = 30, material: Material = STEEL,
         if n not in mesh.node_sets or len(mesh.node_sets[n]) == 0:
             raise ValueError(f"interface {n!r}: node set missing or empty in {mesh.source}")
 
+    if len(mesh.points) > 20000:     # minutes of work: say so (stderr keeps --json output clean)
+        import sys
+        where = f", then cached in {cache_dir}" if cache_dir is not None else ""
+        sys.stderr.write(f"housing: Craig–Bampton reduction of {len(mesh.points)} nodes ({element}, "
+                         f"{3 * len(mesh.points)} DOF) — once{where}; this takes minutes "
+                         "(61k-node tet10 mesh: ≈ 13 min here)\n")
     t0 = time.perf_counter()
     import exudyn.FEM as exfem   # the only Exudyn use in fem/
 
