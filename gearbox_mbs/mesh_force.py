@@ -49,7 +49,9 @@ TWO_PI = 2.0 * np.pi
 StiffnessFn = Callable[[float], tuple[np.ndarray, np.ndarray]]
 #: gap(phi1 [rad], phi2 [rad]) -> (g, dg/dphi1, dg/dphi2[, g_back, dg_back/dphi1, dg_back/dphi2]) [m, m/rad], (S,)
 #: each; drive flank δ = x − g, back flank δ_b = x_b + 2 b_n + g_back (gearbox_mbs.geometry.deviations
-#: convention); without the back-flank triple g_back = −g (rigid-displacement rule)
+#: convention); without the back-flank triple g_back = −g, which is exact for spin, tangential and axial
+#: rigid offsets but not for a radial one (along the centre line n_b·E = −n·E + 2 cos β_b sin α_wt E·e_c):
+#: pass the back-flank triple for eccentricities and tilts
 GapFn = Callable[[float, float], tuple[np.ndarray, np.ndarray, np.ndarray]]
 
 
@@ -349,7 +351,7 @@ class SlicedHalfMesh:
     # --- slices -----------------------------------------------------------------------------------
     def _gaps(self, phi1, phi2):
         """``(g, dg/dφ1, dg/dφ2, g_back, dg_back/dφ1, dg_back/dφ2)`` [m, m/rad] at the spin angles φ1, φ2
-        [rad]: zeros for perfect gears; a drive-flank-only gap gives g_back = −g (rigid-displacement rule)."""
+        [rad]: zeros for perfect gears; a drive-flank-only gap gives g_back = −g (see :data:`GapFn`)."""
         if self.gap is None:
             z = self._zeros
             return z, z, z, z, z, z

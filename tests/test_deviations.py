@@ -167,15 +167,157 @@ def test_deviation_on_left_leaves_right_untouched(halves):
     assert np.abs(gap([dev], "L", left)[0]).max() > 1e-6
 
 
-def test_back_flank_signs(halves):
+def test_back_flank_modifications_and_te(halves):
+    """Flank-symmetric modifications keep their sign on the back flank; the static TE acts on the drive flank only."""
     left, _ = halves
-    rigid = HalfDeviation(half="L", eccentricity=1e-4, tilt_in_plane=1e-3)
     mods = HalfDeviation(half="L", crowning=2e-5, lead_slope=1e-5)
     te = HalfDeviation(half="L", te_harmonics=((1, 1e-6, 0.0),))
-    for dev, factor in ((rigid, -1.0), (mods, 1.0), (te, 0.0)):
+    for dev, factor in ((mods, 1.0), (te, 0.0)):
         gd = gap([dev], "L", left)[0]
         gb = gap([dev], "L", left, flank="back")[0]
         assert np.allclose(gb, factor * gd, atol=1e-18)
+
+
+def _element_geometry(sl, drive_sign, angle_c=0.7):
+    """The mesh element's own half-mesh geometry (gearbox_mbs.mesh_force) of ``sl`` with the gear axis at
+    ``angle_c`` [rad] from the pinion axis: normals n, n_b and the rows, independent of deviations.py."""
+    from gearbox_mbs.mesh_force import half_mesh_geometry
+
+    geom = sl.geometry
+    ec = np.array([math.cos(angle_c), math.sin(angle_c), 0.0])
+    c1 = np.array([0.0, 0.0, 0.0])
+    c2 = geom.center_distance * ec
+    hg = half_mesh_geometry(c1, c2, drive_sign, geom.alpha_wt, geom.beta_b, sl.hand, 0.5 * geom.dw1, sl.zeta,
+                            ra1=0.5 * geom.da1, ra2=0.5 * geom.da2, rb1=geom.rb1, rb2=geom.rb2,
+                            r_w2=0.5 * geom.dw2, p_bt=geom.p_bt)
+    return hg, ec, c1, c2
+
+
+RIGID_CASES = [("pinion", 1), ("gear", 1), ("pinion", -1), ("gear", -1)]
+
+
+@pytest.mark.parametrize("gear, drive_sign", RIGID_CASES)
+def test_rigid_deviation_gap_is_the_flank_approach_along_each_normal(pair, gear, drive_sign):
+    """Independent identity for every rigid deviation of a gear body (centre offset E, axis lean λ): the gap of
+    EACH flank equals minus the clearance change of that flank when the perfect gear is moved by the same rigid
+    motion, measured along that flank's own normal from the mesh element's geometry (n, and n_b with the
+    centre-line component of the line of action reversed) at that flank's contact point (drive: mid-path point
+    P + ½(s_start + s_end) t; back: its mirror image at the centre line). Clearances as in the element:
+    drive g − x, back x_b + 2 b_n + g_back, x = n·(Δ_1 − Δ_2), x_b = n_b·(Δ_1 − Δ_2) for flank-point
+    displacements Δ_i. Exact (linear in the deviation): tolerance 1e-17 m on gaps of ~1e-5 m."""
+    from gearbox_mbs.geometry.deviations import slice_gap_flanks
+
+    left, right = herringbone_slices(pair, 7, shape="smooth", drive_sign=drive_sign)
+    for sl, half in ((left, "L"), (right, "R")):
+        hg, ec, c1, c2 = _element_geometry(sl, drive_sign)
+        n, nb = hg.normal, hg.normal_back
+        ez = np.array([0.0, 0.0, 1.0])
+        et = np.cross(ez, ec)
+        t = np.array([n[0], n[1], 0.0]) / math.hypot(n[0], n[1])
+        tb = np.array([nb[0], nb[1], 0.0]) / math.hypot(nb[0], nb[1])
+        P = c1 + 0.5 * sl.geometry.dw1 * ec
+        m = 0.5 * (hg.s_start + hg.s_end)
+        # drive: mid-path point; back: its mirror at the centre line (the e_t component reversed)
+        pt = {"drive": P + m * t, "back": (P + m * t) - 2 * float((P + m * t - c1) @ et) * et}
+        assert np.allclose(pt["back"] - P, -m * tb, atol=1e-15)           # on the back line of action
+        centre = c1 if gear == "pinion" else c2
+        sgn = 1.0 if gear == "pinion" else -1.0                            # body 1 or body 2 of the element
+        p_out = np.cross(t, ez)
+        th_p, th_g = 0.37, -1.2
+        theta = th_p if gear == "pinion" else th_g
+        for kw in (dict(eccentricity=3e-5, eccentricity_phase=0.9), dict(tilt_in_plane=4e-5),
+                   dict(tilt_out_of_plane=-6e-5), dict(tilt_in_plane=2e-5, tilt_out_of_plane=3e-5, tilt_rotating=True)):
+            dev = HalfDeviation(gear=gear, half=half, **kw)
+            if "eccentricity" in kw:
+                a = theta + kw["eccentricity_phase"]
+                E = kw["eccentricity"] * (math.cos(a) * ec + math.sin(a) * et)
+                disp = {f: np.tile(E, (sl.n_slices, 1)) for f in pt}
+            else:
+                lam = kw.get("tilt_in_plane", 0.0) * t + kw.get("tilt_out_of_plane", 0.0) * p_out
+                if kw.get("tilt_rotating"):
+                    lam = np.array([math.cos(theta) * lam[0] - math.sin(theta) * lam[1],
+                                    math.sin(theta) * lam[0] + math.cos(theta) * lam[1], 0.0])
+                omega = np.cross(ez, lam)                                   # small rotation: axis e_z → e_z + λ
+                disp = {f: np.cross(omega, (pt[f] - centre)[None, :] + sl.zeta[:, None] * ez) for f in pt}
+            # clearance change of a rigid motion of this body: drive −x = −sgn n·Δ, back +x_b = sgn n_b·Δ
+            exp_d = -sgn * (disp["drive"] @ n)
+            exp_b = sgn * (disp["back"] @ nb)
+            phase = drive_sign * sl.geometry.z1 * th_p / (2 * math.pi)
+            g, _, _, gb, _, _ = slice_gap_flanks([dev], half, sl, phase, th_p, th_g, drive_sign)
+            np.testing.assert_allclose(g, exp_d, rtol=0, atol=1e-17)
+            np.testing.assert_allclose(gb, exp_b, rtol=0, atol=1e-17)
+            if "eccentricity" in kw:
+                # the old rule g_back = −g misses 2 cos β_b sin α_wt (E·e_c) (pinion; gear: opposite sign)
+                geom = sl.geometry
+                np.testing.assert_allclose(gb + g, -sgn * 2 * math.cos(geom.beta_b) * math.sin(geom.alpha_wt) * (E @ ec),
+                                           rtol=0, atol=1e-17)
+
+
+@pytest.mark.parametrize("gear, drive_sign", RIGID_CASES)
+def test_moving_the_gear_back_cancels_the_gap_on_both_flanks(pair, gear, drive_sign):
+    """In the mesh element (SlicedHalfMesh fed with the deviations' gaps, numpy path and numba kernel): moving
+    the eccentric gear's node by −E makes both flanks exactly as for perfect gears — drive δ = B·w − g = 0 and
+    back δ_b = B_b·w + g_back = 0 on every slice (before the fix, the back flank kept 2 cos β_b sin α_wt (E·e_c),
+    up to 20 µm here). Rotating a leaned gear back by −λ cancels the ζ-linear part of both flanks exactly; the
+    element's rows sit at the pitch point while the gaps use the mid-path contact point, which leaves the
+    uniform lever m (ω × Δr)·n of that offset (computed here from the geometry) and nothing else. 1e-17 m."""
+    from gearbox_mbs.geometry.deviations import slice_gap_flanks
+    from gearbox_mbs.mesh_force import SlicedHalfMesh, TabulatedStiffness
+
+    left, _ = herringbone_slices(pair, 7, shape="smooth", drive_sign=drive_sign)
+    sl, half = left, "L"
+    hg, ec, c1, c2 = _element_geometry(sl, drive_sign, angle_c=0.0)
+    S = sl.n_slices
+    ez = np.array([0.0, 0.0, 1.0])
+    et = np.cross(ez, ec)
+    sgn = 1.0 if gear == "pinion" else -1.0
+    o = 0 if gear == "pinion" else 6
+    p_ref = np.array([1.0, 0.0, 0.0, 0.0])
+    th_p, th_g = 0.6, 2.3
+    dphase = drive_sign * sl.geometry.z1 / (2 * math.pi)
+    e, psi = 1e-4, 0.25
+    dev = HalfDeviation(gear=gear, half=half, eccentricity=e, eccentricity_phase=psi)
+    theta = th_p if gear == "pinion" else th_g
+    a = theta + psi
+    E = e * (math.cos(a) * ec + math.sin(a) * et)
+    gapf = (lambda p1, p2: slice_gap_flanks([dev], half, sl, p1 * dphase, p1, p2, drive_sign))
+    g, _, _, gb, _, _ = gapf(th_p, th_g)
+    w = np.zeros(12)
+    w[o:o + 3] = -E
+    el = SlicedHalfMesh(hg, TabulatedStiffness(np.full((2, S), 1e8), dphase), gapf, p_ref, p_ref,
+                        lambda t: (th_p, th_g, 0.0, 0.0), half_backlash=1e-4)
+    np.testing.assert_allclose(el.B @ w - g, 0.0, rtol=0, atol=1e-17)
+    np.testing.assert_allclose(el.Bb @ w + gb, 0.0, rtol=0, atol=1e-17)
+    old_residual = el.Bb @ w - g                      # with g_back = −g
+    np.testing.assert_allclose(old_residual, sgn * 2 * math.cos(sl.geometry.beta_b) * math.sin(sl.geometry.alpha_wt)
+                               * float(E @ ec), rtol=1e-12)    # the colleague's measurement, ≈ 10 µm here
+    # the same through the element's force law (both paths): node translated back → no force at any slice
+    q = np.zeros(14)
+    q[7 * (o // 6):7 * (o // 6) + 3] = -E
+    for i, th in enumerate((th_p, th_g)):           # nodes at the nominal spin angles (no spin deviation)
+        q[7 * i + 3:7 * i + 7] = np.array([math.cos(th / 2), 0.0, 0.0, math.sin(th / 2)]) - p_ref
+    for compiled in (False, True):
+        law = SlicedHalfMesh(hg, TabulatedStiffness(np.full((2, S), 1e8), dphase), gapf, p_ref, p_ref,
+                             lambda t: (th_p, th_g, 0.0, 0.0), half_backlash=0.0, compiled=compiled)
+        # zero backlash: a 1 nm approach would load either flank; at −E both clearances are 0 → F = 0
+        np.testing.assert_allclose(law.force(0.0, q, np.zeros(14)), 0.0, atol=1e-6)
+
+    # lean rotated back
+    t = np.array([hg.normal[0], hg.normal[1], 0.0]) / math.hypot(hg.normal[0], hg.normal[1])
+    tb = np.array([hg.normal_back[0], hg.normal_back[1], 0.0]) / math.hypot(hg.normal_back[0], hg.normal_back[1])
+    m = 0.5 * (hg.s_start + hg.s_end)
+    lam = 3e-5 * t + 2e-5 * np.cross(t, ez)
+    omega = np.cross(ez, lam)
+    devt = HalfDeviation(gear=gear, half=half, tilt_in_plane=3e-5, tilt_out_of_plane=2e-5)
+    g, _, _, gb, _, _ = slice_gap_flanks([devt], half, sl, th_p * dphase, th_p, th_g, drive_sign)
+    w = np.zeros(12)
+    w[o + 3:o + 5] = -omega[:2]
+    # residual = lever of the contact point offset from the pitch point (drive +m t, back −m t_b) along each normal
+    exp_d = sgn * float(np.cross(omega, m * t) @ hg.normal)
+    exp_b = sgn * float(np.cross(omega, -m * tb) @ hg.normal_back)
+    np.testing.assert_allclose(el.B @ w - g, exp_d, rtol=0, atol=1e-17)
+    np.testing.assert_allclose(el.Bb @ w + gb, exp_b, rtol=0, atol=1e-17)
+    assert np.ptp(g) > 1e-6 and np.ptp(gb) > 1e-6         # the ζ-linear parts that cancel are real (µm)
 
 
 def test_both_flanks_at_once_equal_the_single_flank_gaps(halves):

@@ -38,9 +38,16 @@ Contributions (derivations in the docstrings of the helpers):
   for an external mesh driven counter-clockwise E·t = e sin(θ + ψ + α_wt); dE/dθ = e_z × E.
 * backlash                   :func:`half_normal_backlash`: b_n = j_t cos α_wt cos β_b / 2.
 
-Back flank (``flank='back'``): rigid displacements (tilt, eccentricity) open the back flank when they
-close the drive flank, so their sign flips; the modifications (crowning, lead and profile slope) are
-taken as symmetric on both flanks and keep their sign; the static TE acts on the drive flank only.
+Back flank (``flank='back'``). The mesh element measures the back flank along its own normal
+n_b = cos β_b t_b + s sin β_b e_z, t_b = the line of action mirrored at the centre line (its e_c component
+reversed), with the back-flank clearance x_b + 2 b_n + g_back (x_b = rigid approach along n_b; contact
+for < 0). A rigid displacement d of a flank point (tilt, eccentricity) is the same as moving that gear
+body, so g_back = +n_b·d for the pinion and −n_b·d for the gear, with d taken at the mirrored contact
+point (the mid-path point reflected at the centre line). Against the drive flank this is *not* a plain
+sign flip: n_b·d = −n·d + 2 cos β_b sin α_wt (d·e_p) (+ the lever of the mirrored point for a tilt), so
+a radial offset along the centre line closes (or opens) both flanks together — the centre distance
+changes. The modifications (crowning, lead and profile slope) are taken as symmetric on both flanks
+and keep their sign; the static TE acts on the drive flank only.
 """
 
 from __future__ import annotations
@@ -124,18 +131,29 @@ class HalfDeviation:
 
 
 def _frame(geom: PairGeometry, hand: int, drive_sign: int):
+    """Mesh frame, drive and back normals n, n_b, out-of-plane p, and the drive/back contact points from
+    the pinion and the gear centre (dicts keyed 'pinion'/'gear', [m])."""
     fr = mesh_frame(geom, (1.0, 0.0), drive_sign)
-    t, e_z, e_c = fr["t"], fr["e_z"], fr["e_c"]
+    t, e_z, e_c, e_p = fr["t"], fr["e_z"], fr["e_c"], fr["e_p"]
     n = math.cos(geom.beta_b) * t + hand * math.sin(geom.beta_b) * e_z
     p = np.cross(t, e_z)
-    # mid-path contact point from the pinion centre: pitch point + (g_a − g_f)/2 along t
+    # back flank: line of action mirrored at the centre line (component along e_p reversed)
+    t_b = t - 2.0 * float(t @ e_p) * e_p
+    n_b = math.cos(geom.beta_b) * t_b + hand * math.sin(geom.beta_b) * e_z
+    # mid-path contact point from the pinion centre: pitch point + (g_a − g_f)/2 along t; the back flank's
+    # is its mirror image at the centre line (the tip circles cut the mirrored line at the mirrored points)
     c = fr["pitch_point"] + 0.5 * (geom.g_a - geom.g_f) * t
+    e_t = fr["e_t"]
+    c_b = c - 2.0 * float(c @ e_t) * e_t
     r_c = {"pinion": c, "gear": c - geom.center_distance * e_c}
-    return fr, n, p, r_c
+    r_cb = {"pinion": c_b, "gear": c_b - geom.center_distance * e_c}
+    return fr, n, p, r_c, n_b, r_cb
 
 
 def _lean_gap(lam, sgn: float, zeta, n, rc):
-    """Gap (S,) [m] of an axis lean λ [rad] (linear in λ): sgn (ζ λ·n − (λ·r_c) n_z), sgn = −1 pinion, +1 gear."""
+    """Gap (S,) [m] of an axis lean λ [rad] (linear in λ): sgn (ζ λ·n − (λ·r_c) n_z), the flank-point
+    displacement ζ λ − (λ·r_c) e_z projected on ``n``; drive flank sgn = −1 pinion, +1 gear (back flank:
+    ``n`` = n_b, ``rc`` = mirrored contact point, sgn = +1 pinion, −1 gear)."""
     return sgn * (zeta * float(lam @ n) - float(lam @ rc) * n[2])
 
 
@@ -156,31 +174,41 @@ def _rot(v, angle):
     return w, np.array([-w[1], w[0], 0.0])
 
 
-def tilt_gap(dev: HalfDeviation, slices: HelixSlices, theta: float, drive_sign: int = 1):
+def tilt_gap(dev: HalfDeviation, slices: HelixSlices, theta: float, drive_sign: int = 1, flank: str = "drive"):
     """Gap of an axis tilt, (S,) [m], and its derivative w.r.t. the tilted gear's shaft angle [m/rad].
 
     d·n = ζ λ·n − (λ·r_c) s sin β_b with λ = γ_in t + γ_out p (rotated by θ if ``tilt_rotating``);
-    gap = −d·n for the pinion, +d·n for the gear (derivation in the module docstring).
+    gap = −d·n for the pinion, +d·n for the gear (derivation in the module docstring); ``flank='back'``:
+    +d·n_b for the pinion, −d·n_b for the gear, d at the mirrored contact point.
     """
+    check_choice("flank", flank, ("drive", "back"))
     geom = slices.geometry
-    fr, n, p, r_c = _frame(geom, slices.hand, drive_sign)
+    fr, n, p, r_c, n_b, r_cb = _frame(geom, slices.hand, drive_sign)
     lam0 = dev.tilt_in_plane * fr["t"] + dev.tilt_out_of_plane * p
     if dev.tilt_rotating:
         lam, dlam = _rot(lam0, theta)
     else:
         lam, dlam = lam0, np.zeros(3)
     sgn = -1.0 if dev.gear == "pinion" else 1.0
-    rc = r_c[dev.gear]
+    if flank == "back":
+        sgn, n, rc = -sgn, n_b, r_cb[dev.gear]
+    else:
+        rc = r_c[dev.gear]
     return _lean_gap(lam, sgn, slices.zeta, n, rc), _lean_gap(dlam, sgn, slices.zeta, n, rc)
 
 
-def eccentricity_gap(dev: HalfDeviation, slices: HelixSlices, theta: float, drive_sign: int = 1):
+def eccentricity_gap(dev: HalfDeviation, slices: HelixSlices, theta: float, drive_sign: int = 1,
+                     flank: str = "drive"):
     """Gap of a rotating centre offset, (S,) [m] (uniform), and d/dθ of that gear's shaft angle [m/rad]:
-    g = ∓ E·n with E = e (cos(θ+ψ) e_c + sin(θ+ψ) e_t), − for the pinion, + for the gear."""
-    fr, n, _, _ = _frame(slices.geometry, slices.hand, drive_sign)
+    g = ∓ E·n with E = e (cos(θ+ψ) e_c + sin(θ+ψ) e_t), − for the pinion, + for the gear; ``flank='back'``:
+    g_back = ± E·n_b (+ for the pinion)."""
+    check_choice("flank", flank, ("drive", "back"))
+    fr, n, _, _, n_b, _ = _frame(slices.geometry, slices.hand, drive_sign)
     e0 = dev.eccentricity * fr["e_c"]
     e_vec, de = _rot(e0, theta + dev.eccentricity_phase)
     sgn = -1.0 if dev.gear == "pinion" else 1.0
+    if flank == "back":
+        sgn, n = -sgn, n_b
     s = slices.n_slices
     return np.full(s, sgn * float(e_vec @ n)), np.full(s, sgn * float(de @ n))
 
@@ -224,7 +252,8 @@ def profile_slope_gap(dev: HalfDeviation, slices: HelixSlices, mesh_phase: float
 class _Prepared:
     """Phase-independent parts of one deviation on one half, cached (see :func:`_prepare`)."""
 
-    __slots__ = ("dev", "slices", "mods", "tilt_c", "tilt_s", "ecc_c", "ecc_s", "te", "profile", "rotating")
+    __slots__ = ("dev", "slices", "mods", "tilt_c", "tilt_s", "ecc_c", "ecc_s", "tilt_cb", "tilt_sb", "ecc_cb",
+                 "ecc_sb", "te", "profile", "rotating")
 
 
 _CACHE: dict = {}
@@ -233,14 +262,15 @@ _CACHE: dict = {}
 def _prepare(dev: HalfDeviation, slices: HelixSlices, drive_sign: int) -> _Prepared:
     """Gaps that do not depend on the angles, and the cos/sin coefficient arrays of those that do:
     a lean λ(θ) = cos θ λ0 + sin θ (e_z × λ0) gives g = cos θ G(λ0) + sin θ G(e_z × λ0) (G linear), the
-    eccentricity g = ∓ e [cos(θ+ψ) e_c·n + sin(θ+ψ) e_t·n]."""
+    eccentricity g = ∓ e [cos(θ+ψ) e_c·n + sin(θ+ψ) e_t·n]; the back-flank coefficients (``*b``) likewise
+    with n_b, the mirrored contact point and the opposite sign."""
     key = (id(dev), id(slices), drive_sign)
     hit = _CACHE.get(key)
     if hit is not None and hit.dev is dev and hit.slices is slices:
         return hit
     if len(_CACHE) > 4096:
         _CACHE.clear()
-    fr, n, p, r_c = _frame(slices.geometry, slices.hand, drive_sign)
+    fr, n, p, r_c, n_b, r_cb = _frame(slices.geometry, slices.hand, drive_sign)
     zeta, b = slices.zeta, slices.face_width
     sgn = -1.0 if dev.gear == "pinion" else 1.0
     rc = r_c[dev.gear]
@@ -254,6 +284,11 @@ def _prepare(dev: HalfDeviation, slices: HelixSlices, drive_sign: int) -> _Prepa
     pr.rotating = dev.tilt_rotating
     pr.ecc_c = sgn * dev.eccentricity * float(fr["e_c"] @ n)
     pr.ecc_s = sgn * dev.eccentricity * float(fr["e_t"] @ n)
+    rcb = r_cb[dev.gear]
+    pr.tilt_cb = _lean_gap(lam0, -sgn, zeta, n_b, rcb)
+    pr.tilt_sb = _lean_gap(np.cross(fr["e_z"], lam0), -sgn, zeta, n_b, rcb)
+    pr.ecc_cb = -sgn * dev.eccentricity * float(fr["e_c"] @ n_b)
+    pr.ecc_sb = -sgn * dev.eccentricity * float(fr["e_t"] @ n_b)
     pr.te = dev.te_harmonics
     pr.profile = dev.profile_slope != 0.0
     _CACHE[key] = pr
@@ -281,10 +316,10 @@ def slice_gap(devs, half: str, slices: HelixSlices, mesh_phase: float, theta_pin
     dg_dtheta_gear : (S,) [m/rad]
     """
     check_choice("flank", flank, ("drive", "back"))
-    gs, ds1, gt, dt1, gr, dr1, dr2 = _gap_parts(devs, half, slices, mesh_phase, theta_pinion, theta_gear, drive_sign)
+    gs, ds1, gt, dt1, rd, rb = _gap_parts(devs, half, slices, mesh_phase, theta_pinion, theta_gear, drive_sign)
     if flank == "drive":
-        return gs + gt + gr, ds1 + dt1 + dr1, dr2
-    return gs - gr, ds1 - dr1, -dr2
+        return gs + gt + rd[0], ds1 + dt1 + rd[1], rd[2]
+    return gs + rb[0], ds1 + rb[1], rb[2]
 
 
 def slice_gap_flanks(devs, half: str, slices: HelixSlices, mesh_phase: float, theta_pinion: float,
@@ -292,14 +327,14 @@ def slice_gap_flanks(devs, half: str, slices: HelixSlices, mesh_phase: float, th
     """Both flanks at once: ``slice_gap(..., flank='drive')`` followed by ``slice_gap(..., flank='back')``
     (arguments as :func:`slice_gap`), each deviation evaluated once — the 6-tuple of
     :data:`gearbox_mbs.mesh_force.GapFn` [m, m/rad]."""
-    gs, ds1, gt, dt1, gr, dr1, dr2 = _gap_parts(devs, half, slices, mesh_phase, theta_pinion, theta_gear, drive_sign)
-    return gs + gt + gr, ds1 + dt1 + dr1, dr2, gs - gr, ds1 - dr1, -dr2
+    gs, ds1, gt, dt1, rd, rb = _gap_parts(devs, half, slices, mesh_phase, theta_pinion, theta_gear, drive_sign)
+    return gs + gt + rd[0], ds1 + dt1 + rd[1], rd[2], gs + rb[0], ds1 + rb[1], rb[2]
 
 
 def _gap_parts(devs, half, slices, mesh_phase, theta_pinion, theta_gear, drive_sign):
-    """The three parts of the drive-flank gap: flank-symmetric modifications (g, dg/dθ_pinion) (S,), static
-    TE (g, dg/dθ_pinion) (uniform scalars, drive flank only) and rigid mounting deviations (g, dg/dθ_pinion,
-    dg/dθ_gear) (S,) (sign flipped on the back flank) [m, m/rad]."""
+    """The parts of the gaps: flank-symmetric modifications (g, dg/dθ_pinion) (S,), static TE (g,
+    dg/dθ_pinion) (uniform scalars, drive flank only), and the rigid mounting deviations of the drive
+    flank and of the back flank, each a list [g, dg/dθ_pinion, dg/dθ_gear] of (S,) arrays [m, m/rad]."""
     check_choice("half", half, HALVES)
     check_choice("drive_sign", drive_sign, (1, -1))
     if not isinstance(slices, HelixSlices):
@@ -308,7 +343,8 @@ def _gap_parts(devs, half, slices, mesh_phase, theta_pinion, theta_gear, drive_s
     dphi = drive_sign * slices.geometry.z1 / (2.0 * math.pi)  # dφ/dθ_pinion [cycles/rad]
     gs, ds1 = np.zeros(s), np.zeros(s)
     gt = dt1 = 0.0
-    gr, dr1, dr2 = np.zeros(s), np.zeros(s), np.zeros(s)
+    rd = [np.zeros(s), np.zeros(s), np.zeros(s)]      # drive flank: g, dg/dθ_pinion, dg/dθ_gear
+    rb = [np.zeros(s), np.zeros(s), np.zeros(s)]      # back flank
     for dev in devs:
         if not isinstance(dev, HalfDeviation):
             raise ParameterError("devs", type(dev).__name__, "must hold HalfDeviation items")
@@ -316,7 +352,7 @@ def _gap_parts(devs, half, slices, mesh_phase, theta_pinion, theta_gear, drive_s
             continue
         pr = _prepare(dev, slices, drive_sign)
         theta = theta_pinion if dev.gear == "pinion" else theta_gear
-        dth = dr1 if dev.gear == "pinion" else dr2
+        k = 1 if dev.gear == "pinion" else 2          # index of the shaft-angle derivative
         # modifications (both flanks)
         gs += pr.mods
         if pr.profile:
@@ -328,16 +364,18 @@ def _gap_parts(devs, half, slices, mesh_phase, theta_pinion, theta_gear, drive_s
             g1, d1 = _te(pr.te, float(mesh_phase) + slices.phase_offset)
             gt += g1
             dt1 += d1 * dphi
-        # rigid mounting deviations (sign flips on the back flank)
-        if pr.rotating:
-            c, sn = math.cos(theta), math.sin(theta)
-            gr += c * pr.tilt_c + sn * pr.tilt_s
-            dth += c * pr.tilt_s - sn * pr.tilt_c
-        else:
-            gr += pr.tilt_c
-        if dev.eccentricity:
-            arg = theta + dev.eccentricity_phase
-            c, sn = math.cos(arg), math.sin(arg)
-            gr += c * pr.ecc_c + sn * pr.ecc_s
-            dth += c * pr.ecc_s - sn * pr.ecc_c
-    return gs, ds1, gt, dt1, gr, dr1, dr2
+        # rigid mounting deviations, each flank along its own normal
+        for r, tc, ts, ec, es in ((rd, pr.tilt_c, pr.tilt_s, pr.ecc_c, pr.ecc_s),
+                                  (rb, pr.tilt_cb, pr.tilt_sb, pr.ecc_cb, pr.ecc_sb)):
+            if pr.rotating:
+                c, sn = math.cos(theta), math.sin(theta)
+                r[0] += c * tc + sn * ts
+                r[k] += c * ts - sn * tc
+            else:
+                r[0] += tc
+            if dev.eccentricity:
+                arg = theta + dev.eccentricity_phase
+                c, sn = math.cos(arg), math.sin(arg)
+                r[0] += c * ec + sn * es
+                r[k] += c * es - sn * ec
+    return gs, ds1, gt, dt1, rd, rb
