@@ -398,10 +398,38 @@ def _rk4_vs_hb() -> Comparison:
 
 
 # --------------------------------------------------------------------------- reduced: star planetary
+def _star_train_physical_frequencies(p) -> np.ndarray:
+    """Elastic frequencies [Hz] of the physical torsional star train, written out here from the parameters
+    (not from the model builder): y = r_b θ (all angles in one sense), masses I/r_b² [kg]; every planet has a
+    sun mesh δ = (y_s + y_p) cos β_b and a ring mesh δ = (y_r − y_p) cos β_b of stiffness k_mean [N/m]
+    (external pair: rolling gives r_bs θ_s = −r_bp θ_p; internal: r_bp θ_p = r_br θ_r). The one zero
+    eigenvalue (rigid rotation of the train) is dropped."""
+    from scipy.linalg import eigh
+    at = math.atan(math.tan(p.alpha_n) / math.cos(p.beta))
+    cb = math.cos(math.atan(math.tan(p.beta) * math.cos(at)))
+
+    def rb(z):
+        return p.module_n * z * math.cos(at) / (2 * math.cos(p.beta))
+
+    n = p.n_planets
+    m = np.array([p.inertia_sun / rb(p.z_sun) ** 2] + [p.inertia_planet / rb(p.z_planet) ** 2] * n
+                 + [p.inertia_ring / rb(p.z_ring) ** 2])
+    K = np.zeros((n + 2, n + 2))
+    for i in range(n):
+        for row in ({0: 1.0, 1 + i: 1.0}, {n + 1: 1.0, 1 + i: -1.0}):   # sun mesh, ring mesh of planet i
+            b = np.zeros(n + 2)
+            for j, s in row.items():
+                b[j] = s * cb
+            K += p.k_mean * np.outer(b, b)
+    w2 = eigh(K, np.diag(m), eigvals_only=True)
+    return np.sqrt(np.abs(w2[1:])) / (2 * math.pi)
+
+
 def _planetary_modes() -> Comparison:
     from gearbox_mbs.reduced.planetary import StarTrainParameters, build_model, modal_analysis
-    mo = modal_analysis(build_model(StarTrainParameters()))
-    return _cmp(mo.frequencies_hz, mo.frequencies_phys_hz, [f"f{i + 1}" for i in range(len(mo.frequencies_hz))])
+    p = StarTrainParameters()
+    f = modal_analysis(build_model(p)).frequencies_hz
+    return _cmp(f, _star_train_physical_frequencies(p), [f"f{i + 1}" for i in range(len(f))])
 
 
 def _planet_mode() -> Comparison:
@@ -596,7 +624,8 @@ CASES: dict[str, ValidationCase] = {c.name: c for c in (
         _rk4_vs_hb, where="tests/test_reduced_pair.py"),
     ValidationCase(
         "planetary-modes", "star planetary train (seed 004): modal frequencies",
-        "independent eigen-solve of the physical 5-DOF K y = ω² M y (rigid mode removed)",
+        "independent eigen-solve of the physical 5-DOF K y = ω² M y, written out from the parameters "
+        "(rigid mode removed)",
         "elastic natural frequencies (reduced coordinates)", Band(1e-9, "rel", "Hz", "two exact eigen-solves"),
         _planetary_modes, where="tests/test_planetary.py"),
     ValidationCase(

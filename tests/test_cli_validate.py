@@ -157,3 +157,16 @@ def test_full_only_cases_within_band(tmp_path, capsys):
     rep = json.loads(capsys.readouterr().out)
     assert [c["name"] for c in rep["cases"]] == full and all(c["full"] for c in rep["cases"])
     assert all(c["status"] == "pass" for c in rep["cases"]), [(c["name"], c["message"]) for c in rep["cases"]]
+
+
+def test_planetary_modes_reference_does_not_inherit_a_builder_slip(monkeypatch):
+    # the reference must be independent of the model builder: a builder that took the ring inertia
+    # twice (a slip both of modal_analysis' routes would share through build_model's B and m_eq) shifts
+    # the elastic frequencies by far more than the 1e-9 band, so the case has to fail
+    from gearbox_mbs.reduced import planetary
+
+    orig = planetary.build_model
+    monkeypatch.setattr(planetary, "build_model",
+                        lambda p: orig(p.with_(inertia_ring=2.0 * p.inertia_ring)))
+    res = vc.run_case(vc.CASES["planetary-modes"])
+    assert res.status == "fail" and res.deviation > 1e-4, res
