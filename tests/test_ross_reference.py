@@ -193,3 +193,21 @@ def test_linear_superelement_rejects_a_load_table_off_the_time_grid():
                                          loads=np.zeros((5, 1)))
     with pytest.raises(ValueError, match="time grid"):
         linear_rotor.integrate(lin, 1e-4, 10)
+
+
+@pytest.mark.parametrize("kw, field", [(dict(dt=5e-5, t_end=1e-6), "t_end"), (dict(dt=-5e-5, t_end=0.01), "dt"),
+                                       (dict(dt=0.0, t_end=0.01), "dt")])
+def test_linear_time_responses_reject_a_step_or_span_without_steps(kw, field):
+    # fewer than one step (t_end < dt/2) or a non-positive Δt: a ValueError naming the field, for both
+    # integrators (before: IndexError / numpy reduction errors deep inside)
+    rot, case = R.geared_rotor(4), R.time_case()
+    for fn in (X.linear_time_response, X.exudyn_linear_time_response):
+        with pytest.raises(ValueError, match=field):
+            fn(rot, case, **kw)
+    from gearbox_mbs.mbs import linear_rotor
+
+    lin = linear_rotor.LinearRotorSystem(M=np.eye(2), K=np.eye(2), C=np.zeros((2, 2)))
+    with pytest.raises(ValueError, match="n_steps"):
+        linear_rotor.integrate(lin, 1e-3, 0)
+    with pytest.raises(ValueError, match="dt"):
+        linear_rotor.integrate(lin, -1e-3, 10)

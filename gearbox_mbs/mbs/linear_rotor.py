@@ -26,6 +26,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from gearbox_mbs.errors import check_int, check_real
 from gearbox_mbs.mbs.solve import simulation_settings
 
 
@@ -100,6 +101,8 @@ def integrate(system: LinearRotorSystem, dt: float, n_steps: int, method: str = 
     import exudyn.itemInterface as eii
     import scipy.sparse as sps
 
+    dt = check_real("dt", dt, 0.0, None, lo_open=True, unit="s")
+    n_steps = check_int("n_steps", n_steps, 1, None)
     n = system.M.shape[0]
     cps = [(np.asarray(c.v, float), _on_grid(c.stiffness, n_steps), _on_grid(c.damping, n_steps))
            for c in system.couplings]

@@ -35,6 +35,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import scipy.linalg as sla
 
+from gearbox_mbs.errors import ParameterError, check_real
 from gearbox_mbs.mbs.shaft import P_REF_Z, section_properties
 from gearbox_mbs.mbs.solve import simulation_settings
 from gearbox_mbs.mesh_force import TWO_PI, reference_map, tilt_spin
@@ -611,9 +612,12 @@ def linear_system(rotor, speed_rpm: float, gears=None, bearing_c: float = 0.0) -
 def _linear_case(rotor, case, dt, stiffness, gears, t_end, system):
     """Matrices, time grid, mesh k(t), c(t) and the gear-1 loads of the linearised case."""
     t_end = case.t_end if t_end is None else t_end
+    dt = check_real("dt", dt, 0.0, None, lo_open=True, unit="s")
+    n_steps = int(round(check_real("t_end", t_end, 0.0, None, unit="s") / dt))
+    if n_steps < 1:
+        raise ParameterError("t_end", t_end, f"must span at least one step dt = {dt:g} s")
     sysm = system or linear_system(rotor, case.speed_rpm, gears=gears, bearing_c=case.bearing_c)
     kfun = stiffness or constant_stiffness(rotor.mesh_stiffness)
-    n_steps = int(round(t_end / dt))
     t = np.arange(n_steps + 1) * dt
     kk = np.array([kfun(case.omega * tt)[0][0] for tt in t])
     cc = 2.0 * case.mesh_damping_ratio * np.sqrt(kk * sysm["m_eq"])
