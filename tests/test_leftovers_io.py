@@ -228,3 +228,22 @@ def test_steady_window_start_must_lie_in_the_record():
         sig.steady_window(x, FS, -0.6, t0_s=-0.5)
     # a record starting later than 0: a start of 0 means its first sample (the default of every caller)
     assert sig.steady_window(x, FS, 0.0, t0_s=2.0).size == 1000
+
+
+# --- study report as JSON ------------------------------------------------------------------------------
+
+def test_study_report_json_has_null_not_nan_for_missing_numbers(tmp_path):
+    # `study --json` printed the Python token NaN for every number not available (a case not run, no housing):
+    # not JSON, strict parsers (JavaScript, jq) reject it; the JSON contract's "not available" is null
+    from gearbox_mbs.study import StudyReport, StudySettings, comparison_rows
+    s = StudySettings(level="test", housing="rigid")
+    rows = comparison_rows({}, s)                       # no case run: every "ours" is NaN
+    assert rows and all(math.isnan(r["ours"]) for r in rows)
+    seeds = [r["seed"] for r in rows]
+    rep = StudyReport(tmp_path, s, {"perfect": {"status": "missing", "skipped": False, "wall_s": math.nan}},
+                      tmp_path / "t.csv", tmp_path / "t.md", tmp_path / "m.csv", [], rows, 1.5)
+    d = json.loads(json.dumps(rep.to_dict(), allow_nan=False))     # strict: raises on NaN/inf
+    assert all(r["ours"] is None for r in d["table"]) and d["cases"]["perfect"]["wall_s"] is None
+    # finite numbers are kept as they are (the seed's published values)
+    assert [r["seed"] for r in d["table"]] == [v if math.isfinite(v) else None for v in seeds]
+    assert any(v is not None for v in (r["seed"] for r in d["table"])) and d["wall_s"] == 1.5
