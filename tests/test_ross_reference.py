@@ -193,6 +193,10 @@ def test_linear_superelement_rejects_a_load_table_off_the_time_grid():
                                          loads=np.zeros((5, 1)))
     with pytest.raises(ValueError, match="time grid"):
         linear_rotor.integrate(lin, 1e-4, 10)
+    bad = linear_rotor.LinearRotorSystem(M=sysm["M"], K=sysm["K"], C=sysm["D"],
+                                         couplings=[linear_rotor.RankOneCoupling(sysm["v"], np.ones(5))])
+    with pytest.raises(ValueError, match=r"couplings\[0\]\.stiffness has shape \(5,\), expected \(11,\)"):
+        linear_rotor.integrate(bad, 1e-4, 10)
 
 
 @pytest.mark.parametrize("kw, field", [(dict(dt=5e-5, t_end=1e-6), "t_end"), (dict(dt=-5e-5, t_end=0.01), "dt"),

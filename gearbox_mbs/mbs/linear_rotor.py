@@ -80,22 +80,33 @@ def sparse_container(A: np.ndarray, rel_tol: float = 1e-13):
     return c
 
 
-def _on_grid(x, n_steps: int) -> np.ndarray:
+def _on_grid(name: str, x, n_steps: int) -> np.ndarray:
+    """A coupling's stiffness or damping as ``n_steps + 1`` values on the time grid (a scalar repeated)."""
     a = np.asarray(x, float)
     if a.ndim == 0:
         return np.full(n_steps + 1, float(a))
     if a.shape != (n_steps + 1,):
-        raise ValueError(f"coupling table has {a.shape[0]} values, the time grid {n_steps + 1}")
+        raise ValueError(f"{name} has shape {a.shape}, expected ({n_steps + 1},): a scalar or one value per "
+                         f"point of the time grid t_i = i dt, i = 0…{n_steps}")
     return a
 
 
 def integrate(system: LinearRotorSystem, dt: float, n_steps: int, method: str = "newmark",
               newton_rtol: float = 1e-8) -> dict:
-    """Integrate ``system`` from rest with Exudyn (fixed step ``dt`` [s], ``n_steps`` steps).
+    """Integrate ``system`` from rest with Exudyn.
+
+    Parameters
+    ----------
+    system : the linear rotor (:class:`LinearRotorSystem`)
+    dt : fixed time step [s]
+    n_steps : number of steps [-] (≥ 1; tables have n_steps + 1 rows)
+    method : 'newmark' (β = 1/4, γ = 1/2) or 'generalized-alpha' (ρ∞ = 0.8)
+    newton_rtol : relative tolerance of Exudyn's modified Newton iteration [-]
 
     Coupling tables are indexed by the step of the time passed to the user function (Exudyn evaluates
     the residual at the end of the step, t_{i+1}). Returns ``time`` (N+1,) [s], ``w`` (N+1, n) the
-    coordinates, ``wall_s`` (integration only) [s], ``newton_iterations``, ``status``.
+    coordinates [m, rad], ``wall_s`` (integration only) [s], ``newton_iterations`` (total over all steps,
+    −1 if unknown), ``status`` ('ok' or 'failed…'; then ``w`` may end early), ``n_dof``.
     """
     import exudyn as exu
     import exudyn.itemInterface as eii
@@ -104,8 +115,8 @@ def integrate(system: LinearRotorSystem, dt: float, n_steps: int, method: str = 
     dt = check_real("dt", dt, 0.0, None, lo_open=True, unit="s")
     n_steps = check_int("n_steps", n_steps, 1, None)
     n = system.M.shape[0]
-    cps = [(np.asarray(c.v, float), _on_grid(c.stiffness, n_steps), _on_grid(c.damping, n_steps))
-           for c in system.couplings]
+    cps = [(np.asarray(c.v, float), _on_grid(f"couplings[{j}].stiffness", c.stiffness, n_steps),
+            _on_grid(f"couplings[{j}].damping", c.damping, n_steps)) for j, c in enumerate(system.couplings)]
     means = [(float(k.mean()), float(c.mean())) for _, k, c in cps]
     K = np.array(system.K, float)
     C = np.array(system.C, float)
