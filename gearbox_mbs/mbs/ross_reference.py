@@ -461,7 +461,7 @@ def _ramp(t, tr):
 
 
 def torque_ripple(case):
-    """``t -> T``: T₀ r(t) sin(2π f_T t) [N·m] on gear 1 (cosine ramp r over ``case.ramp_s``)."""
+    """``t [s] -> T`` [N·m]: T₀ r(t) sin(2π f_T t) on gear 1 (cosine ramp r over ``case.ramp_s``)."""
     w = 2 * math.pi * case.torque_frequency_hz
 
     def torque(t):
@@ -470,13 +470,13 @@ def torque_ripple(case):
 
 
 def rotating_force(case):
-    """``t -> (Fx, Fy)``: m e Ω² r(t) (cos(Ωt + φ), sin(Ωt + φ)) with a cosine ramp r over ``case.ramp_s``."""
+    """``t [s] -> (Fx, Fy)`` [N]: m e Ω² r(t) (cos(Ωt + φ), sin(Ωt + φ)) with a cosine ramp r over ``case.ramp_s``."""
     om = case.omega
     amp = case.unbalance_kgm * om * om
     tr = case.ramp_s
 
     def force(t):
-        r = 1.0 if t >= tr else 0.5 * (1.0 - math.cos(math.pi * max(t, 0.0) / tr))
+        r = _ramp(t, tr)
         ph = om * t + case.phase
         return amp * r * math.cos(ph), amp * r * math.sin(ph)
     return force
@@ -653,6 +653,16 @@ def linear_time_response(rotor, case, dt: float, stiffness=None, gears=None, t_e
     mesh enters each step as a rank-one update (Sherman–Morrison), so a time-varying stiffness costs
     two matrix–vector products per step, like a constant one. An integrator independent of Exudyn's,
     used to check :func:`exudyn_linear_time_response`. Returns the same dict as :func:`time_response`.
+
+    Parameters
+    ----------
+    rotor, case : :class:`GearedRotor`, :class:`TimeCase`
+    dt : time step [s]
+    stiffness : mesh stiffness callable ``phi1 [rad] -> (k (1,), dk (1,))`` [N/m, N/m/rad] (``None`` =
+        constant ``rotor.mesh_stiffness``)
+    gears : gear (mass [kg], Id [kg·m²], Ip [kg·m²]) override (TVMS case)
+    t_end : simulated time [s] (default ``case.t_end``; at least one step)
+    system : :func:`linear_system` of this rotor and case, to reuse it (``None`` = build it)
     """
     t0 = time.perf_counter()
     sysm, t, kk, cc, idx, F = _linear_case(rotor, case, dt, stiffness, gears, t_end, system)
@@ -698,7 +708,8 @@ def exudyn_linear_time_response(rotor, case, dt: float, stiffness=None, gears=No
     The same system as :func:`linear_time_response` as an Exudyn linear superelement
     (:mod:`gearbox_mbs.mbs.linear_rotor`: sparse M, K, D + G with the mesh at its mean stiffness, the
     mesh's time-varying part and the loads in the force user function, modified Newton to
-    ``newton_rtol``). Returns the same dict as :func:`time_response`.
+    ``newton_rtol`` [-]). Other parameters as :func:`linear_time_response`. Returns the same dict as
+    :func:`time_response`.
     """
     from gearbox_mbs.mbs import linear_rotor
 
