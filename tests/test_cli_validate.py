@@ -170,3 +170,19 @@ def test_planetary_modes_reference_does_not_inherit_a_builder_slip(monkeypatch):
                         lambda p: orig(p.with_(inertia_ring=2.0 * p.inertia_ring)))
     res = vc.run_case(vc.CASES["planetary-modes"])
     assert res.status == "fail" and res.deviation > 1e-4, res
+
+
+def test_out_below_a_file_is_rejected_before_running(tmp_path, capsys, monkeypatch):
+    # --out under a regular file cannot be created: refuse before the (possibly long, --full) cases run
+    from gearbox_mbs.cli import validate as cmd
+
+    def never(case):
+        raise AssertionError(f"case {case.name} ran although --out cannot be written")
+
+    monkeypatch.setattr(cmd, "run_case", never)
+    f = tmp_path / "report"
+    f.write_text("keep")
+    assert main(["validate", "--cases", "planet-mode", "--out", str(f / "sub" / "v"), "--quiet"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "--out" in err and str(f) in err
+    assert f.read_text() == "keep"

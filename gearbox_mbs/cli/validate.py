@@ -136,6 +136,10 @@ def run(args) -> int:
     out = Path(args.out)
     if out.exists() and not out.is_dir():
         raise ParameterError("--out", str(out), "exists and is not a directory")
+    # checked before the cases run: a folder below a regular file cannot be created afterwards
+    below = next((p for p in out.parents if p.exists()), None)
+    if below is not None and not below.is_dir():
+        raise ParameterError("--out", str(out), f"cannot be created: {below} is a file, not a directory")
     from tqdm.auto import tqdm
 
     from gearbox_mbs.io import save_bytes_atomic, save_json_atomic
