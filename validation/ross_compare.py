@@ -138,7 +138,8 @@ def compare_time(args, spec, ross) -> tuple[list[str], dict]:
         label = "constant mesh stiffness 1e9 N/m" if kind == "const" else \
             f"ROSS TVMS (mean {r['mesh_stiffness_mean']:.4g} N/m), gears from geometry"
         out.append(f"\n### Time response, {label}, Δt = {r['dt']:g} s, {r['t_end']:g} s, RMS over "
-                   f"t ≥ {case.steady_start} s — ours {args.time_elements} elements/shaft (MBS: {nl['status']}), "
+                   f"t ≥ {case.steady_start} s — ours {args.time_elements} elements/shaft (MBS: {nl['status']}, "
+                   f"Exudyn linear: {li['status']}), "
                    f"ROSS {r['ndof']} DOF\n\n" + "\n".join(rows) +
                    f"\n\nExudyn linear vs the numpy Newmark of the same matrices: max sample difference "
                    f"{two_ways:.1e} of the channel's peak. Wall time (this run, not the benchmark): ours MBS "
@@ -147,13 +148,14 @@ def compare_time(args, spec, ross) -> tuple[list[str], dict]:
         summary[kind] = dict(worst_rms_diff_pct=worst)
         series[kind] = dict(ross=r.get("series"), exudyn_linear=li, mbs=nl)
     if args.figure:
-        save_figure_atomic(time_figure(series, case), args.figure)
+        save_figure_atomic(time_figure(series, case, ross_label=f"ROSS {ross['ross_version']}"), args.figure)
         out.append(f"\nFigure: `{args.figure}`")
     return out, summary
 
 
-def time_figure(series: dict, case, window_s: float = 0.02):
-    """Mesh deflection and gear-1 y over the last ``window_s`` [s]: ROSS, ours (Exudyn linear, MBS)."""
+def time_figure(series: dict, case, window_s: float = 0.02, ross_label: str = "ROSS"):
+    """Mesh deflection and gear-1 y over the last ``window_s`` [s]: ROSS (legend ``ross_label``, e.g. with
+    its version), ours (Exudyn linear, MBS)."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -168,7 +170,7 @@ def time_figure(series: dict, case, window_s: float = 0.02):
             ax = axes[i, j]
             for name, res, style in (("ours, Exudyn MBS", d["mbs"], dict(color="0.6", lw=2.5)),
                                      ("ours, Exudyn linear", d["exudyn_linear"], dict(color="C0", lw=1.2)),
-                                     ("ROSS 3.1.0", d["ross"], dict(color="C3", lw=1.0, ls="--"))):
+                                     (ross_label, d["ross"], dict(color="C3", lw=1.0, ls="--"))):
                 if res is None:
                     continue
                 t = np.asarray(res["time"])

@@ -113,7 +113,7 @@ def main(argv=None) -> int:
         lin = _best(lambda: X.linear_time_response(rot, case, r["dt"], t_end=t_end, system=sysm, **kw), args.repeat)
         add(kind, "ours (numpy linear)", f"same matrices, {args.elements} el./shaft", lin["n_coordinates"], lin, r)
         if kind == "const" or not args.skip_nonlinear_tvms:
-            reps = 1 if kind == "tvms" else args.repeat        # the TVMS MBS run takes ~50 s
+            reps = 1 if kind == "tvms" else args.repeat        # the TVMS MBS run is the slowest (27–50 s)
             nl = _best(lambda: X.time_response(rot, case, r["dt"], t_end=t_end, **kw), reps)
             add(kind, "ours (Exudyn MBS)", f"spinning beams, {args.elements} el./shaft", nl["n_coordinates"], nl, r)
         if kind == "tvms":
@@ -134,7 +134,8 @@ def main(argv=None) -> int:
     for w in rows:
         ratio = "—" if w["ratio"] is None or w["code"].startswith("ROSS") else f"{w['ratio']:.2f}"
         diff = "—" if w["rms_diff_pct"] is None else f"{w['rms_diff_pct']:.2f}"
-        print(f"| {w['case']} | {w['code']} | {w['model']} | {w['dof']} | {w['dt']:g} | {w['steps']} | "
+        code = w["code"] if w["status"] == "ok" else f"{w['code']} **{w['status']}**"   # a failed run is no speed
+        print(f"| {w['case']} | {code} | {w['model']} | {w['dof']} | {w['dt']:g} | {w['steps']} | "
               f"{w['wall_s']:.2f} | {w['ms_per_step']:.3f} | {ratio} | {diff} |")
     if args.out_json:
         save_json_atomic(args.out_json, dict(rows=rows, ross_version=ross["ross_version"]))
