@@ -3,6 +3,7 @@ the power-split progress bar, atomic ``.vtu`` output, ``Peak.as_dict``."""
 
 import json
 import math
+from pathlib import Path
 
 import meshio
 import numpy as np
@@ -247,3 +248,37 @@ def test_study_report_json_has_null_not_nan_for_missing_numbers(tmp_path):
     # finite numbers are kept as they are (the seed's published values)
     assert [r["seed"] for r in d["table"]] == [v if math.isfinite(v) else None for v in seeds]
     assert any(v is not None for v in (r["seed"] for r in d["table"])) and d["wall_s"] == 1.5
+
+
+# --- no half-written outputs ---------------------------------------------------------------------------
+
+def test_spectrum_bad_waterfall_option_writes_no_plot(capsys, chirp_step_csv, tmp_path):
+    # --plot was written before --segment / --speed-channel / the --waterfall path were checked: exit 2 with a
+    # plot on disk. Now every option and output path is checked before the first file is written.
+    plot, wf = tmp_path / "a.png", tmp_path / "w.png"
+    below_file = chirp_step_csv.parent / chirp_step_csv.name / "w.png"
+    for extra in (["--waterfall", str(wf), "--segment", "-1"], ["--waterfall", str(wf), "--speed-channel", "nope"],
+                  ["--waterfall", str(below_file)]):
+        line = _cli_error(capsys, ["spectrum", str(chirp_step_csv), "--plot", str(plot), *extra])
+        assert ("--segment" in line or "nope" in line or "--waterfall" in line), line
+        assert not plot.exists() and not wf.exists()
+    line = _cli_error(capsys, ["spectrum", str(chirp_step_csv), "--plot", str(tmp_path)])
+    assert line == f"gearbox-mbs spectrum: error: --plot is a folder (give a file name): {tmp_path}"
+    # and the good case still writes both
+    assert main(["spectrum", str(chirp_step_csv), "--plot", str(plot), "--waterfall", str(wf), "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert plot.is_file() and wf.is_file() and out["plot"] == str(plot) and out["waterfall"] == str(wf)
+
+
+def test_run_refuses_an_unwritable_out_before_simulating(capsys, monkeypatch, tmp_path):
+    import gearbox_mbs.simulation as simulation
+
+    def must_not_run(self):
+        raise AssertionError("simulated although --out cannot be written")
+    monkeypatch.setattr(simulation.Simulation, "run", must_not_run)
+    blocker = tmp_path / "file.npz"
+    blocker.write_bytes(b"x")
+    script = Path(__file__).resolve().parents[1] / "models" / "scenarios" / "baseline.py"
+    line = _cli_error(capsys, ["run", str(script), "--level", "test",
+                               "--out", str(blocker / "res.npz")])
+    assert line == f"gearbox-mbs run: error: --out lies below a file, not a folder: {blocker}"

@@ -239,3 +239,18 @@ def test_sweep_kernel_is_fourth_order_on_a_forced_linear_oscillator_and_compiled
     a = ts._rk4_periods(z_exact.copy(), om, 2, 16, 2, *ts._arrays(s, 16), rec_py)
     b = kern(z_exact.copy(), om, 2, 16, 2, *ts._arrays(s, 16), rec_nb)
     assert np.allclose(a, b, rtol=1e-13, atol=1e-15) and np.allclose(rec_py, rec_nb, rtol=1e-13, atol=1e-15)
+
+
+# ---------------------------------------------------------------------------------------------- output paths
+@pytest.mark.parametrize("command", [["bifurcation", "--num", "2", "--periods", "40", "--keep", "32"],
+                                     ["basin", "--grid", "2", "--periods", "40", "--steps", "16", "--quiet"]])
+def test_cli_reduced_outputs_are_checked_before_the_computation(command, capsys, tmp_path):
+    from gearbox_mbs.cli import main
+    # --out was written after the computation, then --plot failed (exit 2 with a half set of outputs)
+    blocker = tmp_path / "file"
+    blocker.write_bytes(b"x")
+    out = tmp_path / "map.npz"
+    code = main([*command, "--backend", "numpy", "--out", str(out), "--plot", str(blocker / "x.png")])
+    err = capsys.readouterr().err
+    assert code == 2 and err == f"gearbox-mbs {command[0]}: error: --plot lies below a file, not a folder: {blocker}\n"
+    assert not out.exists()

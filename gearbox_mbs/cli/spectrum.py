@@ -122,11 +122,15 @@ def analyse(path, *, channel=None, fs_hz=None, teeth=None, speed_rpm=None, mate_
 
 
 def run(args) -> int:
+    from gearbox_mbs.cli.basin import check_output_files
+    check_output_files(**{"--plot": args.plot, "--waterfall": args.waterfall})
     s, spec, peaks, out = analyse(args.file, channel=args.channel, fs_hz=args.fs, teeth=args.teeth,
                                   speed_rpm=args.speed_rpm, mate_teeth=args.mate_teeth, t_start_s=args.t_start,
                                   window=args.window, n_peaks=args.n_peaks, threshold_db=args.threshold_db,
                                   fmax_hz=args.fmax, speed_tolerance_pct=args.speed_tolerance,
                                   label_tol_hz=args.label_tol)
+    # the waterfall's options (--segment, --speed-channel) are checked before any figure is written
+    waterfall = _waterfall_figure(args, s) if args.waterfall else None
     if args.plot:
         from gearbox_mbs import signal as sig
         from gearbox_mbs.io import save_figure_atomic
@@ -137,8 +141,12 @@ def run(args) -> int:
         save_figure_atomic(fig, args.plot)
         plt.close(fig)
         out["plot"] = str(args.plot)
-    if args.waterfall:
-        out["waterfall"] = _write_waterfall(args, s)
+    if waterfall is not None:
+        import matplotlib.pyplot as plt
+        from gearbox_mbs.io import save_figure_atomic
+        save_figure_atomic(waterfall, args.waterfall)
+        plt.close(waterfall)
+        out["waterfall"] = str(args.waterfall)
     if args.json:
         from gearbox_mbs.cli import emit_json
         emit_json(out)
@@ -162,16 +170,14 @@ def run(args) -> int:
     return 0
 
 
-def _write_waterfall(args, s) -> str:
-    """Short-time spectra of the whole record (not only the steady part) → PNG; order axis with a speed."""
+def _waterfall_figure(args, s):
+    """Short-time spectra of the whole record (not only the steady part) as a figure; order axis with a speed."""
     import math
 
     import matplotlib
     matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
 
     from gearbox_mbs import signal as sig
-    from gearbox_mbs.io import save_figure_atomic
     from gearbox_mbs.field_data import read_signal
     seg = args.segment if args.segment is not None else s.duration_s / 16
     seg = check_real("--segment", seg, 0.0, s.duration_s, lo_open=True, unit="s")
@@ -185,6 +191,4 @@ def _write_waterfall(args, s) -> str:
     wf = sig.waterfall(s.values, s.fs_hz, segment_s=seg, speed_hz=speed_hz, t0_s=s.t0_s)
     fig = wf.figure(orders=speed_hz is not None, fmax_hz=args.fmax)
     fig.axes[0].set_title(f"{s.name}: short-time spectra ({seg:.3g} s slices)")
-    save_figure_atomic(fig, args.waterfall)
-    plt.close(fig)
-    return str(args.waterfall)
+    return fig
