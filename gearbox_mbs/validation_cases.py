@@ -615,7 +615,7 @@ CASES: dict[str, ValidationCase] = {c.name: c for c in (
         "duffing-folds", "harmonic balance + continuation: jump frequencies of the Duffing oscillator",
         "first-order Duffing response: double root of the cubic in a² (discriminant = 0)",
         "fold frequencies Ω for F = 0.2, 0.3",
-        Band(1e-3, "abs", "-", "fold = vertex of a parabola through points ≤ 0.002 apart in Ω (measured ≤ 3e-4)"),
+        Band(1e-3, "abs", "-", "fold = vertex of a parabola through points ≤ 0.002 apart in Ω (measured 3.05e-4)"),
         _duffing_folds, where="tests/test_harmonic_balance.py"),
     ValidationCase(
         "rk4-vs-hb", "fixed-step RK4 (numba) vs harmonic balance, pair with tooth separation",
@@ -646,12 +646,14 @@ CASES: dict[str, ValidationCase] = {c.name: c for c in (
     ValidationCase(
         "shaft-pinned-timoshenko", "Exudyn beam shaft (40 elements), pinned–pinned",
         "Timoshenko closed form (Han, Benaroya & Wei, JSV 225 (1999) 935)",
-        "first three bending frequencies", Band(0.01, "rel", "Hz", "linear elements O(h²): ≈0.1 % at 40 elements"),
+        "first three bending frequencies",
+        Band(0.01, "rel", "Hz", "linear elements O(h²): measured +0.07/+0.26/+0.51 % (modes 1–3)"),
         _shaft_pinned, where="tests/test_mbs.py"),
     ValidationCase(
         "shaft-free-timoshenko", "Exudyn beam shaft (40 elements), free–free",
         "independent fine-mesh (400 el.) planar Timoshenko FE, itself checked against the closed form",
-        "first three bending frequencies", Band(0.01, "rel", "Hz", "40 linear SE(3) elements: +0.04…0.25 %"),
+        "first three bending frequencies",
+        Band(0.01, "rel", "Hz", "40 linear SE(3) elements: measured +0.09/+0.29/+0.55 % (modes 1–3)"),
         _shaft_free, full=True, where="tests/test_mbs.py"),
     ValidationCase(
         "gearbox-statics", "Exudyn seed 002 gearbox, constant mesh stiffness, rigid housing",
