@@ -6,8 +6,6 @@ Open ``*.vtu`` or the ``*.pvd`` collection in ParaView; use the "Warp By Vector"
 
 from __future__ import annotations
 
-import os
-import tempfile
 from pathlib import Path
 from xml.sax.saxutils import quoteattr
 
@@ -39,42 +37,30 @@ def _mesh(housing: ReducedHousing, point_data: dict):
 
 
 def save_vtu_atomic(mesh, path) -> Path:
-    """Write a meshio ``mesh`` to ``path`` atomically: into a temporary file in the same folder, then
-    ``os.replace`` (meshio writes only to a path, so :mod:`gearbox_mbs.io`'s byte writers do not fit).
+    """Write a meshio ``mesh`` as a VTK XML unstructured grid (``.vtu``) to ``path`` atomically: rendered by
+    meshio into a scratch folder (its vtu writer takes only a path), then written by
+    :func:`gearbox_mbs.io.save_bytes_atomic` (temporary file in the same folder + ``os.replace``), so a failed
+    write leaves an existing ``path`` untouched.
 
-    The temporary name ends with ``path``'s suffix, so meshio picks the same format as for ``path``
-    (``.vtu``: VTK XML unstructured grid). A failed write leaves an existing ``path`` untouched.
-    ``mesh.field_data`` (numeric arrays) is written into a ``.vtu`` too: meshio 5.3 reads it but drops it
-    when writing.
+    ``mesh.field_data`` (numeric arrays) is written into the file too: meshio 5.3 reads it but drops it when
+    writing.
     """
-    path = Path(path)
-    if path.is_dir():
-        raise IsADirectoryError(21, "Is a directory (give a file name)", str(path))
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp" + path.suffix, dir=path.parent)
-    os.close(fd)
-    try:
-        mesh.write(tmp)
-        if path.suffix.lower() == ".vtu" and mesh.field_data:
-            _add_vtu_field_data(tmp, mesh.field_data)
-        with open(tmp, "rb+") as fh:
-            os.fsync(fh.fileno())
-        umask = os.umask(0)
-        os.umask(umask)
-        os.chmod(tmp, 0o666 & ~umask)  # mkstemp makes 0600 files; give the usual permissions
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
-    return path
+    import tempfile
+
+    import meshio
+    with tempfile.TemporaryDirectory(prefix="gearbox_mbs_vtu_") as scratch:
+        tmp = Path(scratch) / "mesh.vtu"
+        meshio.write(str(tmp), mesh, file_format="vtu")
+        data = tmp.read_bytes()
+    if mesh.field_data:
+        data = _with_vtu_field_data(data, mesh.field_data)
+    return save_bytes_atomic(path, data)
 
 
-def _add_vtu_field_data(vtu_path, field_data: dict) -> None:
-    """Insert ``<FieldData>`` (ASCII ``DataArray`` per entry) into a VTK XML unstructured grid file."""
-    text = Path(vtu_path).read_bytes()
-    if b"<FieldData" in text:            # a meshio that writes it itself
-        return
+def _with_vtu_field_data(vtu: bytes, field_data: dict) -> bytes:
+    """``vtu`` (a VTK XML unstructured grid) with ``<FieldData>`` inserted (ASCII ``DataArray`` per entry)."""
+    if b"<FieldData" in vtu:            # a meshio that writes it itself
+        return vtu
     rows = []
     for name, data in field_data.items():
         a = np.asarray(data).ravel()
@@ -87,9 +73,9 @@ def _add_vtu_field_data(vtu_path, field_data: dict) -> None:
         rows.append(f'<DataArray type="{vtype}" Name={quoteattr(str(name))} NumberOfTuples="{a.size}" '
                     f'format="ascii">{vals}</DataArray>')
     block = ("<UnstructuredGrid>\n<FieldData>\n" + "\n".join(rows) + "\n</FieldData>").encode()
-    if text.count(b"<UnstructuredGrid>") != 1:
-        raise ValueError(f"{vtu_path}: not a single VTK XML UnstructuredGrid; cannot add field data")
-    Path(vtu_path).write_bytes(text.replace(b"<UnstructuredGrid>", block, 1))
+    if vtu.count(b"<UnstructuredGrid>") != 1:
+        raise ValueError("not a single VTK XML UnstructuredGrid; cannot add field data")
+    return vtu.replace(b"<UnstructuredGrid>", block, 1)
 
 
 def write_modes_vtu(housing: ReducedHousing, path, n: int = 10) -> Path:
