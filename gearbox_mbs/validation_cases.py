@@ -666,7 +666,7 @@ CASES: dict[str, ValidationCase] = {c.name: c for c in (
         "GMF amplitude of DTE and of the mesh force", Band(0.02, "rel", "m, N", "line amplitude over 10 mesh periods"),
         _rigid_limit, full=True, where="tests/test_mbs_rigid_limit.py"),
     ValidationCase(
-        "housing-reduction", "Craig–Bampton housing (coarse mesh, 30 modes)",
+        "housing-reduction", "Craig–Bampton housing (coarse mesh, linear tet4 elements, 30 modes)",
         "full FE of the same mesh (shift-invert eigsh), base clamped, seats RBE2",
         "first 10 elastic frequencies", Band(0.01, "rel", "Hz", "reduction error only"),
         _housing_reduction, full=True, where="tests/test_housing.py, validation/housing.md"),
