@@ -16,22 +16,14 @@ from gearbox_mbs.geometry.deviations import HalfDeviation, half_normal_backlash,
 from gearbox_mbs.geometry.involute import pair_geometry
 from gearbox_mbs.geometry.iso6336 import iso6336_stiffness
 from gearbox_mbs.geometry.slices import HelixSlices, normal_sign
-from gearbox_mbs.mesh_force import SlicedHalfMesh, TabulatedStiffness, half_mesh_geometry, quat_right_matrix
+from gearbox_mbs.mesh_force import SlicedHalfMesh, TabulatedStiffness, half_mesh_geometry
+# the builder's shaft-node reference orientation (local x → global z) and node coordinates [u, Δp] for
+# R = R_tilt R_z(spin) R_ref, shared with the force-law tests
+from test_mesh_force import P_REF
+from test_mesh_force import q_from as q_node
 
-# node reference orientation of the builder's shaft nodes: local x (beam axis) → global z
-P_REF = np.array([math.cos(-math.pi / 4), 0.0, math.sin(-math.pi / 4), 0.0])
 OMEGA = 62.8          # pinion speed magnitude [rad/s] (600 r/min)
 S = 5                 # slices per half
-
-
-def q_node(u, tilt_x, tilt_y, spin):
-    """Node coordinates [u, Δp] for R = R_tilt R_z(spin) R_ref (u [m], angles [rad])."""
-    pz = np.array([math.cos(spin / 2), 0, 0, math.sin(spin / 2)])
-    ang = math.hypot(tilt_x, tilt_y)
-    ax = np.array([tilt_x, tilt_y, 0.0]) / ang if ang > 0 else np.array([1.0, 0, 0])
-    pt = np.r_[math.cos(ang / 2), math.sin(ang / 2) * ax]
-    p = quat_right_matrix(P_REF) @ (quat_right_matrix(pz) @ pt)
-    return np.r_[u, p - P_REF]
 
 
 def deviations(half):
