@@ -218,15 +218,6 @@ def rigid_limit_comparison(level: str = "test", t_end: float | None = None, quie
 
 
 # ------------------------------------------------------------------------------------ run-out of one gear
-def runout_deviations(train, eccentricity: dict) -> dict:
-    """Scenario deviations for whole-gear run-outs, gear name → (e [m], ψ₀ [rad] from +x at t = 0, the lumped
-    model's convention): :func:`gearbox_mbs.mbs.builder.gear_eccentricity_deviations` (every mesh and half of
-    the gear, ψ measured from each mesh's centre line)."""
-    from gearbox_mbs.mbs.builder import gear_eccentricity_deviations
-
-    return gear_eccentricity_deviations(train, eccentricity)
-
-
 def torque_loaded(model, load_stiffness: float = 1e3):
     """The lumped model with the Exudyn model's output boundary: G1 and G5 carry their static load torque
     (half of the output torque each, on the output side) instead of a load shaft to constant speed; a token
@@ -287,6 +278,7 @@ def runout_exudyn(gear: str = "G3", e: float = 2e-6, phase: float = 0.0, *, vari
     ``speed_rpm`` [1/min] overrides the G3 speed. Returns {'lines': {channel: (amplitude [N, m], phase [rad])},
     'extremes': {channel: (min, max) over the window}, 'f_hz', 'stats', 'variant', 'slices'}.
     """
+    from gearbox_mbs.mbs.builder import gear_eccentricity_deviations
     from gearbox_mbs.simulation import Simulation
     from models.scenarios import power_split as sc
 
@@ -294,7 +286,8 @@ def runout_exudyn(gear: str = "G3", e: float = 2e-6, phase: float = 0.0, *, vari
         raise ValueError(f"variant = {variant!r} is invalid: must be 'steel' or 'rigid'")
     train = rigid_exudyn_train(level) if variant == "rigid" else sc.gearbox(level)
     rpm = seed.INPUT_SPEED_RPM if speed_rpm is None else float(speed_rpm)
-    scen = sc.scenario(level).with_(deviations=runout_deviations(train, {gear: (e, phase)}), t_end=t_end,
+    # the run-out on every mesh and half of the gear; (e, ψ₀ from +x at t = 0) as in the lumped model
+    scen = sc.scenario(level).with_(deviations=gear_eccentricity_deviations(train, {gear: (e, phase)}), t_end=t_end,
                                     steady_start=t_end - window_s, speed_rpm=rpm)
     ex = Simulation(train, scen, quiet=quiet).run()
     z = {k: v[0] for k, v in seed.TEETH_BORE.items()}
