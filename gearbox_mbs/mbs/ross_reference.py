@@ -22,8 +22,10 @@ Natural frequencies (:func:`geared_frequencies`, :func:`single_frequencies`): Ex
 at rest (``ComputeLinearizedSystem``) mapped to small-motion coordinates (u, θx, θy, φ per node, tangent
 to the Euler-parameter constraints), plus the inertial gyroscopic matrix built from the model's rotary
 inertia (:func:`gyroscopic_matrix`). Time responses: the nonlinear spinning model
-(:func:`time_response`) or the linearised one integrated by a linear Newmark with rank-one mesh
-updates (:func:`linear_time_response`). Results and sources: ``validation/ross.md``.
+(:func:`time_response`), or the linearised one (:func:`linear_system`) integrated by Exudyn as a sparse
+linear superelement (:func:`exudyn_linear_time_response`, :mod:`gearbox_mbs.mbs.linear_rotor`) or, as
+its independent check, by a numpy Newmark with rank-one mesh updates (:func:`linear_time_response`).
+Results and sources: ``validation/ross.md``.
 """
 
 from __future__ import annotations
@@ -253,8 +255,7 @@ def build_geared(rotor, speed_rpm: float = 0.0, stiffness=None, gears=None, forc
     shaft = reference_shaft(rotor.material, rotor.shaft_length, rotor.shaft_diameter, rotor.n_elements)
     c_b = rotor.bearing_c if bearing_c is None else bearing_c
     nodes, gear_nodes = [], []
-    gear_data = gears or ((rotor.gear1.mass, rotor.gear1.Id, rotor.gear1.Ip),
-                          (rotor.gear2.mass, rotor.gear2.Id, rotor.gear2.Ip))
+    gear_data = _gear_data(rotor, gears)
     for xy, om, (m, jd, jp) in zip(((0.0, 0.0), (a, 0.0)), (om1, om2), gear_data):
         nn, z = _add_shaft(mbs, eii, exu, shaft, xy, om)
         nodes.append(nn)
@@ -404,6 +405,26 @@ def gyroscopic_matrix(Mw, ix, iy, spin, polar_extra) -> np.ndarray:
     return G
 
 
+def _gear_data(rotor, gears=None) -> tuple:
+    """((mass [kg], I_d [kg·m²], I_p [kg·m²]) of gear 1, of gear 2): ``gears`` or the rotor's."""
+    return gears or ((rotor.gear1.mass, rotor.gear1.Id, rotor.gear1.Ip),
+                     (rotor.gear2.mass, rotor.gear2.Id, rotor.gear2.Ip))
+
+
+def _geared_gyroscopic(rotor, Mw, ix, iy, speed_rpm: float, gears=None) -> np.ndarray:
+    """:func:`gyroscopic_matrix` of the geared rotor: shaft 1 at ``speed_rpm`` [1/min], shaft 2 at −z₁/z₂ of
+    it, the gears' I_p − 2 I_d on the mid-span nodes."""
+    nn = rotor.n_elements + 1
+    mid = rotor.n_elements // 2
+    gd = _gear_data(rotor, gears)
+    om1 = speed_rpm * math.pi / 30.0
+    spin = np.r_[np.full(nn, om1), np.full(nn, -om1 * rotor.ratio)]
+    extra = np.zeros(2 * nn)
+    extra[mid] = gd[0][2] - 2 * gd[0][1]
+    extra[nn + mid] = gd[1][2] - 2 * gd[1][1]
+    return gyroscopic_matrix(Mw, ix, iy, spin, extra)
+
+
 def geared_frequencies(rotor, speed_rpm: float = 0.0, n_modes: int = 24) -> dict:
     """Natural frequencies [Hz] of the geared rotor at ``speed_rpm`` from Exudyn's linearisation.
 
@@ -415,16 +436,7 @@ def geared_frequencies(rotor, speed_rpm: float = 0.0, n_modes: int = 24) -> dict
     """
     m0 = build_geared(rotor, 0.0)
     Mw, Kw, T, ix, iy = linearized_small_motion(m0)
-    nn = rotor.n_elements + 1
-    G = None
-    if speed_rpm:
-        om1 = speed_rpm * math.pi / 30.0
-        spin = np.r_[np.full(nn, om1), np.full(nn, -om1 * rotor.ratio)]
-        extra = np.zeros(2 * nn)
-        mid = rotor.n_elements // 2
-        extra[mid] = rotor.gear1.Ip - 2 * rotor.gear1.Id
-        extra[nn + mid] = rotor.gear2.Ip - 2 * rotor.gear2.Id
-        G = gyroscopic_matrix(Mw, ix, iy, spin, extra)
+    G = _geared_gyroscopic(rotor, Mw, ix, iy, speed_rpm) if speed_rpm else None
     f, V = natural_frequencies(Mw, Kw, G, n_modes)
     return dict(f_hz=f.tolist(), energy=_energy_w(Mw, V), n_dof=int(Mw.shape[0]))
 
@@ -576,8 +588,11 @@ def linear_system(rotor, speed_rpm: float, gears=None, bearing_c: float = 0.0) -
     """Linearised matrices of the geared rotor in small-motion coordinates, without the mesh.
 
     M, K, D (bearing damping) from Exudyn's ``ComputeLinearizedSystem`` of the model built with zero
-    mesh stiffness, G from :func:`gyroscopic_matrix` at ``speed_rpm``, and the mesh row ``v``
-    (δ = v·w) with the gear indices. The mesh is added by the caller (constant or time-varying).
+    mesh stiffness, G from :func:`gyroscopic_matrix` at ``speed_rpm`` [1/min] (shaft 1), and the mesh row
+    ``v`` (δ = v·w [m]) with the gear indices. The mesh is added by the caller (constant or time-varying).
+    ``gears``: (mass [kg], I_d [kg·m²], I_p [kg·m²]) override; ``bearing_c``: radial bearing damping
+    [N·s/m]. Also returns ``m_eq`` [kg], the mesh's equivalent mass (ROSS's definition, see
+    :func:`build_geared`) and ``n_dof``.
     """
     import exudyn as exu
 
@@ -588,14 +603,8 @@ def linear_system(rotor, speed_rpm: float, gears=None, bearing_c: float = 0.0) -
     Mw, Kw, Dw = (T.T @ np.asarray(A) @ T for A in (M, K, D))
     nn = rotor.n_elements + 1
     mid = rotor.n_elements // 2
-    gd = gears or ((rotor.gear1.mass, rotor.gear1.Id, rotor.gear1.Ip),
-                   (rotor.gear2.mass, rotor.gear2.Id, rotor.gear2.Ip))
-    om1 = speed_rpm * math.pi / 30.0
-    spin = np.r_[np.full(nn, om1), np.full(nn, -om1 * rotor.ratio)]
-    extra = np.zeros(2 * nn)
-    extra[mid] = gd[0][2] - 2 * gd[0][1]
-    extra[nn + mid] = gd[1][2] - 2 * gd[1][1]
-    G = gyroscopic_matrix(Mw, ix, iy, spin, extra)
+    gd = _gear_data(rotor, gears)
+    G = _geared_gyroscopic(rotor, Mw, ix, iy, speed_rpm, gears)
     a = rotor.pressure_angle
     rb1 = 0.5 * rotor.gear1.pitch_diameter * math.cos(a)
     rb2 = 0.5 * rotor.gear2.pitch_diameter * math.cos(a)
