@@ -215,3 +215,17 @@ def test_linear_time_responses_reject_a_step_or_span_without_steps(kw, field):
         linear_rotor.integrate(lin, 1e-3, 0)
     with pytest.raises(ValueError, match="dt"):
         linear_rotor.integrate(lin, -1e-3, 10)
+
+
+def test_linear_rotor_system_checks_shapes_and_indices():
+    # a wrong matrix size, coupling row or load index is refused when the system is made, naming the field
+    from gearbox_mbs.mbs import linear_rotor
+
+    I2, Z2 = np.eye(2), np.zeros((2, 2))
+    with pytest.raises(ValueError, match="^K = .*shape \\(3, 3\\)"):
+        linear_rotor.LinearRotorSystem(M=I2, K=np.eye(3), C=Z2)
+    with pytest.raises(ValueError, match=r"^couplings\[0\]\.v = .*must have shape \(2,\)"):
+        linear_rotor.LinearRotorSystem(M=I2, K=I2, C=Z2, couplings=[linear_rotor.RankOneCoupling(np.ones(3), 1.0)])
+    with pytest.raises(ValueError, match=r"^load_dofs = \[5\].*\[0, 1\]"):
+        linear_rotor.LinearRotorSystem(M=I2, K=I2, C=Z2, load_dofs=np.array([5]))
+    linear_rotor.LinearRotorSystem(M=I2, K=I2, C=Z2, load_dofs=np.array([1]))     # a valid one is accepted

@@ -11,7 +11,8 @@ builds it from Exudyn's own linearisation) becomes one ``ObjectGenericODE2`` on 
   the object's force user function (one Python call per residual), with its analytic Jacobian;
 * Exudyn integrates it (Newmark β = 1/4, γ = 1/2, or generalized-α) with modified Newton: the Jacobian
   from the first step is kept (the mesh's time variation is a small part of the Newmark matrix at
-  these step sizes, so 2–3 iterations per step converge to 1e-8).
+  these step sizes: the ROSS cases converge to 1e-8 in 1 iteration per step with a constant mesh, 2.8
+  with the TVMS).
 
 Used for the ROSS peer benchmark (``validation/ross.md``); the sample-by-sample agreement with the
 independent numpy Newmark of :func:`gearbox_mbs.mbs.ross_reference.linear_time_response` is tested.
@@ -26,7 +27,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from gearbox_mbs.errors import check_int, check_real
+from gearbox_mbs.errors import ParameterError, check_int, check_real
 from gearbox_mbs.mbs.solve import simulation_settings
 
 
@@ -65,6 +66,21 @@ class LinearRotorSystem:
     couplings: list = field(default_factory=list)
     load_dofs: np.ndarray = field(default_factory=lambda: np.zeros(0, int))
     loads: np.ndarray | None = None
+
+    def __post_init__(self):
+        n = np.shape(self.M)[0] if np.ndim(self.M) == 2 else -1
+        for name in ("M", "K", "C"):
+            if np.shape(getattr(self, name)) != (n, n) or n < 1:
+                raise ParameterError(name, f"array of shape {np.shape(getattr(self, name))}",
+                                     f"must be square and of M's shape (n, n), n ≥ 1 (M: {np.shape(self.M)})")
+        for j, c in enumerate(self.couplings):
+            if np.shape(c.v) != (n,):
+                raise ParameterError(f"couplings[{j}].v", f"array of shape {np.shape(c.v)}", f"must have shape ({n},)")
+        idx = np.asarray(self.load_dofs)
+        ok = idx.ndim == 1 and (idx.size == 0 or (np.issubdtype(idx.dtype, np.integer) and 0 <= idx.min()
+                                                  and idx.max() < n))
+        if not ok:
+            raise ParameterError("load_dofs", idx.tolist(), f"must be 1-D coordinate indices in [0, {n - 1}]")
 
 
 def sparse_container(A: np.ndarray, rel_tol: float = 1e-13):
