@@ -90,7 +90,10 @@ class Scenario:
     name : label
     speed_rpm : speed of the drive (input) shaft [1/min] (> 0: counter-clockwise about +z)
     speed_ramp_s : ramp-up time of the speed reference [s]; 0 = start at full speed
-    torque : output (load) torque magnitude [N·m], resisting the output rotation
+    torque : output (load) torque [N·m]; > 0 resists the output rotation (the drive shaft drives, contact on
+        the drive flanks); < 0 = overrun / coast: the output shaft pushes in its sense of rotation, the drive's
+        speed controller brakes, and the meshes run on their back flanks (mesh_force < 0, contact_fraction 0);
+        coast needs friction = 0 on every mesh (friction is modelled on the drive flank only)
     torque_ramp_s : ramp time of the load torque [s] (seed 002: 0.2 s)
     ramp_shape : 'cosine' (C¹) or 'linear'
     t_end : simulated time [s]
@@ -118,7 +121,7 @@ class Scenario:
             raise ParameterError("name", self.name, "must be a non-empty string")
         check_real("speed_rpm", self.speed_rpm, 0.0, 1e5, lo_open=True, unit="1/min")
         check_real("speed_ramp_s", self.speed_ramp_s, 0.0, 1e3, unit="s")
-        check_real("torque", self.torque, 0.0, 1e9, unit="N·m")
+        check_real("torque", self.torque, -1e9, 1e9, unit="N·m")
         check_real("torque_ramp_s", self.torque_ramp_s, 0.0, 1e3, unit="s")
         check_choice("ramp_shape", self.ramp_shape, RAMP_SHAPES)
         check_real("t_end", self.t_end, 0.0, 1e4, lo_open=True, unit="s")
@@ -168,7 +171,7 @@ class Scenario:
                 om * ramp(t, self.speed_ramp_s, self.ramp_shape))
 
     def load_torque(self, t: float) -> float:
-        """Load torque magnitude at ``t`` [N·m]."""
+        """Signed load torque at ``t`` [N·m] (> 0 resists the output rotation, < 0 coast)."""
         return self.torque * ramp(t, self.torque_ramp_s, self.ramp_shape)
 
     def with_(self, **changes) -> "Scenario":

@@ -7,7 +7,9 @@ reference diameter). Bearings: Cartesian spring-dampers (radial x, y and axial z
 to ground or to a housing seat marker, plus a tilt spring for non-self-aligning bearings. Meshes: one
 ``ObjectGenericODE2`` per helix half-mesh (:class:`gearbox_mbs.mesh_force.SlicedHalfMesh`). Drive: a
 PD speed controller on the drive shaft (:class:`gearbox_mbs.mbs.laws.SpeedDrive`); load: a torque on
-the load shaft resisting its rotation.
+the load shaft resisting its rotation (scenario torque > 0) or pushing it along (< 0: coast / overrun, the
+meshes then close their backlash and run on the back flanks; the PD drive brakes). Coast needs friction = 0:
+the Coulomb friction of :class:`~gearbox_mbs.mesh_force.SlicedHalfMesh` acts on the drive flank only.
 """
 
 from __future__ import annotations
@@ -17,6 +19,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from gearbox_mbs.errors import ParameterError
 from gearbox_mbs.geometry.deviations import half_normal_backlash, slice_gap_flanks
 from gearbox_mbs.geometry.involute import pair_geometry
 from gearbox_mbs.geometry.iso6336 import iso6336_stiffness
@@ -131,6 +134,13 @@ def build_model(train: GearTrain, scenario: Scenario, housing=None, drive_freque
     import exudyn.itemInterface as eii
     from exudyn.rigidBodyUtilities import AngularVelocity2EulerParameters_t
 
+    if scenario.torque < 0:
+        for m in train.meshes:
+            if m.friction != 0.0:
+                raise ParameterError(f"mesh {m.name!r} friction", m.friction,
+                                     f"must be 0 with a coast (negative) scenario torque ({scenario.torque:g} N·m): "
+                                     "tooth friction is modelled on the drive flank only, the coast flank "
+                                     "would run frictionless")
     SC = exu.SystemContainer()
     mbs = SC.AddSystem()
     ratios = _shaft_ratios(train)
@@ -302,7 +312,7 @@ def build_model(train: GearTrain, scenario: Scenario, housing=None, drive_freque
     load_nodes, load_signs = [], []
     for ls, lz, share in loads:
         i_load = nearest_node(shaft_z[ls], lz)
-        sign = -math.copysign(1.0, ratios[ls])                     # resist the rotation of that shaft
+        sign = -math.copysign(1.0, ratios[ls])     # torque > 0 resists the rotation of that shaft, < 0 pushes it
         user_laws.append((AxialTorque(P_REF_Z, (lambda t, sh=share: sh * scenario.load_torque(t)), sign),
                           [shaft_nodes[ls][i_load]]))
         load_nodes.append((ls, i_load))
