@@ -171,3 +171,19 @@ def test_quasi_static_runout_counter_rotates_the_idlers_and_leaves_g3_in_place()
         assert ln[k][0] < 50.0, k                                    # of a 7.56 kN mean
     d = ln["mesh_force.G2-G3.L"][1] - ln["mesh_force.G3-G4.L"][1]
     assert math.cos(d) == pytest.approx(-1.0, abs=0.05)
+
+
+def test_shaft_line_fit_and_its_window_errors():
+    """The line fit returns A, φ of A cos(2πf t + φ) on a drifting signal over a non-integer number of periods
+    (exact model: to rounding, 1e-9), and a window without a whole period or without samples is a ValueError
+    naming the value and its bound (a t_start after the record raised IndexError)."""
+    from models.studies.power_split_exudyn import shaft_line
+
+    t = np.arange(1000) / 1000.0                   # [s], 1 kHz
+    x = 2.0 * np.cos(2 * np.pi * 50.0 * t + 0.3) + 0.1 * t + 0.5
+    amp, ph = shaft_line(t, x, 50.0, 0.2033)
+    assert amp == pytest.approx(2.0, abs=1e-9) and ph == pytest.approx(0.3, abs=1e-9)
+    with pytest.raises(ValueError, match=r"^f_hz = 1.0 is invalid: must be ≥ 1.25156 Hz"):
+        shaft_line(t, x, 1.0, 0.2)                 # 0.799 s window: no whole 1 s period
+    with pytest.raises(ValueError, match=r"^t_start = 2 is invalid: must leave at least 2 samples of the record"):
+        shaft_line(t, x, 50.0, 2)

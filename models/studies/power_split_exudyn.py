@@ -249,16 +249,21 @@ RUNOUT_CHANNELS = ("mesh_force.G2-G3.L", "mesh_force.G3-G4.L", "mesh_force.G1-G2
 
 
 def shaft_line(t, x, f_hz: float, t_start: float) -> tuple[float, float]:
-    """Amplitude [unit of x] and phase [rad] (A cos(2πf t + φ)) of the line at ``f_hz`` [Hz] after ``t_start``
-    [s]: least-squares fit of cos, sin, a constant and a linear drift over the whole periods in the window
+    """Amplitude [unit of x] and phase [rad] (A cos(2πf t + φ)) of the line at ``f_hz`` [Hz] in the samples ``x``
+    at times ``t`` [s] from ``t_start`` [s] on: least-squares fit of cos, sin, a constant and a linear drift over the whole periods in the window
     (unbiased for a few periods; removing the trend first would take up to 0.6/n² of a line seen over n
     periods)."""
     t, x = np.asarray(t, float), np.asarray(x, float)
     keep = t >= t_start - 1e-9
     tt, xx = t[keep], x[keep]
+    if tt.size < 2:
+        raise ValueError(f"t_start = {t_start} is invalid: must leave at least 2 samples of the record "
+                         f"[{t[0]:g}, {t[-1]:g}] s")
     n = int(np.floor((tt[-1] - tt[0]) * f_hz + 1e-6))
     if n < 1:
-        raise ValueError(f"f_hz = {f_hz} is invalid: the window after t_start = {t_start} s holds no whole period")
+        span = float(tt[-1] - tt[0])         # > 0: two samples or more
+        raise ValueError(f"f_hz = {f_hz} is invalid: must be ≥ {1.0 / span:.6g} Hz (one "
+                         f"whole period in the {span:g} s window after t_start = {t_start} s)")
     keep = tt <= tt[0] + n / f_hz - 0.5 * (tt[1] - tt[0])
     tt, xx = tt[keep], xx[keep]
     w = 2.0 * np.pi * f_hz * tt
@@ -303,7 +308,9 @@ def runout_lumped(gear: str = "G3", e: float = 2e-6, phase: float = 0.0, *, rigi
                   loads: str = "torques", supports: str = "bearings", n_slices: int = 6,
                   speed_rpm: float | None = None, t_end: float = 0.4, window_s: float = 0.1,
                   quiet: bool = True) -> dict:
-    """The same run-out in the lumped model → {'lines', 'f_hz', 'modes_hz' (natural frequencies 40–70 Hz)}.
+    """The same run-out ``e`` [m], ``phase`` [rad] in the lumped model (``n_slices`` [-] per half, ``speed_rpm``
+    [1/min] of G3, lines over the last ``window_s`` [s] of ``t_end`` [s]) → {'lines', 'f_hz', 'modes_hz'
+    (natural frequencies 40–70 Hz), 'label'}.
 
     ``rigid``: :func:`rigid_lumped_model` (stiffened grooves, phases 0) instead of the default lumped model;
     ``loads``: 'torques' (the Exudyn outputs' boundary, :func:`torque_loaded`) or 'shafts' (the lumped default,
