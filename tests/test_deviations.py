@@ -377,6 +377,12 @@ def test_fast_path_matches_reference_helpers(halves):
         assert np.allclose(g, gt + ge + gte, rtol=1e-12, atol=1e-18)
         assert np.allclose(d2, dgt + dge, rtol=1e-12, atol=1e-18)
         assert np.allclose(d1, dgte * right.geometry.z1 / (2 * np.pi), rtol=1e-12, atol=1e-18)
+        # back flank: the helpers along n_b (static TE absent there)
+        gb, _, d2b = slice_gap([dev], "R", right, phase, 0.0, tg, flank="back")
+        gtb, dgtb = tilt_gap(dev, right, tg, flank="back")
+        geb, dgeb = eccentricity_gap(dev, right, tg, flank="back")
+        assert np.allclose(gb, gtb + geb, rtol=1e-12, atol=1e-18)
+        assert np.allclose(d2b, dgtb + dgeb, rtol=1e-12, atol=1e-18)
 
 
 @pytest.mark.parametrize("gear", ["pinion", "gear"])
