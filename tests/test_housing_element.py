@@ -115,3 +115,17 @@ def test_gearbox_default_housing_has_the_tet10_frequencies():
     # the bearings (3e9 N/m) really act on the seats: a shift far above the 1e-6 tolerance
     assert np.max(f_ref / f_free - 1) > 1e-3
     np.testing.assert_allclose(f_bear, f_ref, rtol=1e-6)
+
+
+@pytest.mark.parametrize("command", [["run", "models/scenarios/baseline.py", "--level", "test", "--t-end", "0.01"],
+                                     ["study", "--level", "test", "--cases", "perfect"]])
+def test_cli_housing_element_with_the_rigid_housing_is_one_error(command, capsys, tmp_path, monkeypatch):
+    # `--housing rigid --housing-element tet4` ran and ignored the element (the metadata said null)
+    from gearbox_mbs.cli import main
+    monkeypatch.chdir(fh.MESH_DIR.parent)                # the scenario path is relative to the checkout
+    out = tmp_path / ("r.npz" if command[0] == "run" else "study")
+    code = main([*command, "--housing", "rigid", "--housing-element", "tet4", "--out", str(out), "--quiet"])
+    err = capsys.readouterr().err
+    assert code == 2 and err.count("\n") == 1
+    assert f"gearbox-mbs {command[0]}: error: --housing-element = 'tet4' is invalid with --housing rigid" in err
+    assert not out.exists()

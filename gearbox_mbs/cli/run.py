@@ -60,6 +60,10 @@ def run(args) -> int:
 
     if args.t_end is not None and not args.t_end > 0:
         raise ValueError(f"--t-end = {args.t_end!r} is invalid: must be > 0 s")
+    element = getattr(args, "housing_element", None)
+    if args.housing == "rigid" and element is not None:     # it would be ignored silently
+        raise ValueError(f"--housing-element = {element!r} is invalid with --housing rigid (no housing "
+                         "finite elements): leave it out, or choose --housing coarse|full")
     mod = load_script(args.scenario)
     sc = _call(mod, "scenario", args.level)
     gb = _call(mod, "gearbox", args.level)
@@ -68,7 +72,7 @@ def run(args) -> int:
     check_output_files(**{"--out": out})       # before the run, not after minutes of it
     sim = Simulation(gb, sc, housing=args.housing, quiet=args.quiet or args.json, t_end=args.t_end,
                      housing_formulation=args.housing_formulation,
-                     housing_element=getattr(args, "housing_element", None))
+                     housing_element=element)
     res = sim.run()
     path = res.save(out)
     mf = {k.split(".", 1)[1]: res.mean(k) for k in res.channels if k.startswith("mesh_force.")}

@@ -36,8 +36,12 @@ def run(args) -> int:
     from gearbox_mbs.cli import emit_json
     from gearbox_mbs.study import StudySettings, run_study
 
+    element = getattr(args, "housing_element", None)
+    if args.housing == "rigid" and element is not None:     # it would be ignored silently
+        raise ValueError(f"--housing-element = {element!r} is invalid with --housing rigid (no housing "
+                         "finite elements): leave it out, or choose --housing coarse|full")
     settings = StudySettings(level=args.level, housing=args.housing, t_end=args.t_end,
-                             housing_element=getattr(args, "housing_element", None))
+                             housing_element=element)
     rep = run_study(args.cases, settings, args.out, workers=args.workers, quiet=args.quiet or args.json,
                     figures=not args.no_figures)
     ok = all(c["status"] == "ok" for c in rep.cases.values())
