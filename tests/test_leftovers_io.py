@@ -282,3 +282,10 @@ def test_run_refuses_an_unwritable_out_before_simulating(capsys, monkeypatch, tm
     line = _cli_error(capsys, ["run", str(script), "--level", "test",
                                "--out", str(blocker / "res.npz")])
     assert line == f"gearbox-mbs run: error: --out lies below a file, not a folder: {blocker}"
+
+
+@pytest.mark.parametrize("option, value", [("--segment", "0.1"), ("--speed-channel", "speed.input")])
+def test_spectrum_waterfall_options_without_waterfall_are_one_error(capsys, chirp_step_csv, option, value):
+    # they were ignored silently (the spectrum printed as if they had not been given)
+    line = _cli_error(capsys, ["spectrum", str(chirp_step_csv), option, value, "--json"])
+    assert line.startswith(f"gearbox-mbs spectrum: error: {option} = ") and "--waterfall" in line

@@ -124,6 +124,9 @@ def analyse(path, *, channel=None, fs_hz=None, teeth=None, speed_rpm=None, mate_
 def run(args) -> int:
     from gearbox_mbs.cli.basin import check_output_files
     check_output_files(**{"--plot": args.plot, "--waterfall": args.waterfall})
+    for option, value in (("--segment", args.segment), ("--speed-channel", args.speed_channel)):
+        if value is not None and not args.waterfall:      # would be ignored silently
+            raise ParameterError(option, value, "only sets the waterfall: give --waterfall FILE.png too")
     s, spec, peaks, out = analyse(args.file, channel=args.channel, fs_hz=args.fs, teeth=args.teeth,
                                   speed_rpm=args.speed_rpm, mate_teeth=args.mate_teeth, t_start_s=args.t_start,
                                   window=args.window, n_peaks=args.n_peaks, threshold_db=args.threshold_db,
