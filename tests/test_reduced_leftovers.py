@@ -193,7 +193,8 @@ def test_lumped_pair_mesh_law_is_the_shared_dead_zone_shifted_by_the_half_backla
         F = lp.mesh_forces(0.1, y)
         ks = np.array([K(0.0) for K in lp.half_stiffness])
         ref = ks * (dead_zone(d + b, b) + np.array(lp.c_ratio) * dd * dead_zone_derivative(d + b, b))
-        # same law; (δ + b) − b vs δ differ by rounding of b only: 1e-20 m × 4e9 N/m ≈ 1e-10 N
+        # same law; (δ + b) − b vs δ differ by rounding of b only: 1e-20 m × 4e9 N/m ≈ 1e-10 N (atol 1e-6 N
+        # keeps a margin of 1e4 on that; a wrong gap or flank would be off by ~1e5 N)
         assert np.allclose(F, ref, rtol=1e-12, atol=1e-6)
 
 
@@ -205,9 +206,11 @@ def test_lumped_pair_under_a_reversed_load_rests_on_the_back_flank_one_backlash_
     w = res["time"] > 0.25
     cb = math.cos(lp.beta_b)
     F = res["force"][w].sum(axis=1).mean()
-    # torque balance of the gear on the back flank: Σ F r_b2 cos β_b = −T
+    # torque balance of the gear on the back flank: Σ F r_b2 cos β_b = −T (the pair is at rest in the window:
+    # measured to 1e-15; 1e-4 allows a slower decay of the start-up transient with other solver settings)
     assert F == pytest.approx(-T / (lp.rb2 * cb), rel=1e-4)
-    # normal deflection: the full backlash 2 b_n crossed, then F / ΣK of back-flank compression
+    # normal deflection: the full backlash 2 b_n crossed, then F / ΣK of back-flank compression (−26 µm of the
+    # −426 µm: the band 1e-4 of the total is 0.16 % of the compression term; measured 2e-16)
     delta = cb * res["dte"][w].mean()
     assert delta == pytest.approx(-2 * lp.half_backlash + F / (1.5 * 3.8e9), rel=1e-4)
 
