@@ -146,7 +146,8 @@ class StudySettings:
         check_choice("housing", self.housing, HOUSINGS)
         from gearbox_mbs.fem.housing import ELEMENTS, default_element
         el = None if self.housing_element is None else check_choice("housing_element", self.housing_element, ELEMENTS)
-        object.__setattr__(self, "housing_element", None if self.housing == "rigid" else (el or default_element(self.housing)))
+        el = None if self.housing == "rigid" else (el or default_element(self.housing))
+        object.__setattr__(self, "housing_element", el)
         t_def, s_def = LEVEL_DEFAULTS[self.level]
         t_end = t_def if self.t_end is None else check_real("t_end", self.t_end, 0.0, 100.0, lo_open=True, unit="s")
         ss = min(s_def, 0.5 * t_end) if self.steady_start is None else \
@@ -525,8 +526,8 @@ def table_markdown(rows: list[dict], settings: StudySettings | None = None, wall
     """The comparison table as Markdown (one line per row)."""
     lines = []
     if settings is not None:
-        lines.append(f"Study run: level `{settings.level}`, housing `{_housing_label(settings)}`, t_end {settings.t_end:g} s, "
-                     f"steady-state window from {settings.steady_start:g} s.\n")
+        lines.append(f"Study run: level `{settings.level}`, housing `{_housing_label(settings)}`, "
+                     f"t_end {settings.t_end:g} s, steady-state window from {settings.steady_start:g} s.\n")
     lines += ["| quantity | case | seed | ours | ours L / R | unit | reason where they differ |",
               "|---|---|---|---|---|---|---|"]
     for r in rows:

@@ -276,9 +276,9 @@ def _results_of(ret, out_path: Path) -> tuple[dict, dict]:
 
 
 #: parameters the adapter itself understands for a ``gearbox(level)`` + ``scenario(level)`` script
-STANDARD_KEYS = ("level", "housing", "housing_element", "t_end_s", "mesh", "tilt_deg", "tilt_gear", "tilt_half", "tilt_plane",
-                 "tilt_rotating", "eccentricity_m", "eccentric_gear", "eccentric_half", "eccentricity_phase_deg",
-                 "crowning_m", "crowning_gear")
+STANDARD_KEYS = ("level", "housing", "housing_element", "t_end_s", "mesh", "tilt_deg", "tilt_gear", "tilt_half",
+                 "tilt_plane", "tilt_rotating", "eccentricity_m", "eccentric_gear", "eccentric_half",
+                 "eccentricity_phase_deg", "crowning_m", "crowning_gear")
 
 
 def standard_deviations(p: dict, defaults: dict | None = None) -> tuple:

@@ -1,5 +1,6 @@
 """``gearbox-mbs study [--level test|coarse|full] [--housing rigid|coarse|full] [--housing-element tet10|tet4]
-[--cases NAME,...] [--t-end S] [--out DIR] [--workers N] [--quiet] [--json]``: the seed 002/003 error-scenario study (:mod:`gearbox_mbs.study`).
+[--cases NAME,...] [--t-end S] [--out DIR] [--workers N] [--quiet] [--json]``: the seed 002/003 error-scenario
+study (:mod:`gearbox_mbs.study`).
 
 Runs the cases (default: all seven — perfect, tilt, eccentricity, crowning_tilt, crowning_eccentricity,
 field_226hz, field_177hz; add ``tilt_sweep`` for the tilt sweep), skips cases whose results file in DIR already
