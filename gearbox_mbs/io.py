@@ -84,6 +84,20 @@ def save_figure_atomic(fig, path, dpi: int = 130) -> Path:
     return save_bytes_atomic(path, buf.getvalue())
 
 
+def finite_json(obj):
+    """``obj`` with every non-finite float (NaN, ±inf, also numpy's) replaced by ``None`` — strict JSON
+    has no NaN; arrays become lists."""
+    if isinstance(obj, dict):
+        return {k: finite_json(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [finite_json(v) for v in obj]
+    if isinstance(obj, np.ndarray):
+        return finite_json(obj.tolist())
+    if isinstance(obj, (float, np.floating)):
+        return float(obj) if np.isfinite(obj) else None
+    return obj
+
+
 def json_default(o):
     """``json.dumps(default=...)`` hook: numpy arrays/scalars and paths."""
     return _json_default(o)
@@ -97,3 +111,21 @@ def _json_default(o):
     if isinstance(o, Path):
         return str(o)
     raise TypeError(f"not JSON serialisable: {type(o).__name__}")
+
+
+def check_output_paths(**paths) -> None:
+    """Refuse, before any work, output files that cannot be written: ``option name → path`` (None: not asked
+    for). A folder or a path below a regular file raises the OSError the atomic writers of this module would
+    raise only after the computation — and after an earlier output had been written (the CLI turns it
+    into one line and exit 2)."""
+    for option, path in paths.items():
+        if path is None:
+            continue
+        p = Path(path)
+        if p.is_dir():
+            raise IsADirectoryError(21, f"{option} is a folder (give a file name)", str(p))
+        for parent in p.parents:
+            if parent.exists():
+                if not parent.is_dir():
+                    raise NotADirectoryError(20, f"{option} lies below a file, not a folder", str(parent))
+                break

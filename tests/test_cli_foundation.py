@@ -135,3 +135,16 @@ def test_output_below_a_file_is_one_line_error(tmp_path, capsys):
     err = capsys.readouterr().err.strip().splitlines()
     assert rc == 2
     assert len(err) == 1 and "afile" in err[0] and "Traceback" not in err[0]
+
+
+def test_json_output_is_strict_json_without_nan(capsys):
+    # strict JSON has no NaN/Infinity: a non-finite number in a command's result becomes null
+    import json
+
+    import numpy as np
+
+    from gearbox_mbs.cli import emit_json
+
+    emit_json({"a": float("nan"), "b": [1.0, np.float64(np.inf)], "c": np.array([2.0, np.nan]), "d": 3})
+    out = json.loads(capsys.readouterr().out, parse_constant=lambda c: pytest.fail(f"non-strict JSON {c}"))
+    assert out == {"a": None, "b": [1.0, None], "c": [2.0, None], "d": 3}

@@ -53,9 +53,9 @@ def build_parser(command: str | None = None) -> tuple[argparse.ArgumentParser, o
 
 
 def emit_json(obj) -> None:
-    """Print exactly one JSON object on stdout (numpy scalars/arrays converted)."""
-    from gearbox_mbs.io import json_default
-    sys.stdout.write(json.dumps(obj, default=json_default) + "\n")
+    """Print exactly one strict JSON object on stdout (numpy scalars/arrays converted, NaN/inf → null)."""
+    from gearbox_mbs.io import finite_json, json_default
+    sys.stdout.write(json.dumps(finite_json(obj), default=json_default, allow_nan=False) + "\n")
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -3,25 +3,6 @@
 from __future__ import annotations
 
 import time
-from pathlib import Path
-
-
-def check_output_files(**paths) -> None:
-    """Refuse, before any work, output files that cannot be written: ``option name → path`` (None: not asked
-    for). A folder or a path below a regular file raises the OSError the atomic writers of :mod:`gearbox_mbs.io`
-    would raise only after the computation — and after an earlier output had been written (the CLI turns it
-    into one line and exit 2). Shared by the ``basin``, ``bifurcation``, ``spectrum`` and ``run`` commands."""
-    for option, path in paths.items():
-        if path is None:
-            continue
-        p = Path(path)
-        if p.is_dir():
-            raise IsADirectoryError(21, f"{option} is a folder (give a file name)", str(p))
-        for parent in p.parents:
-            if parent.exists():
-                if not parent.is_dir():
-                    raise NotADirectoryError(20, f"{option} lies below a file, not a folder", str(parent))
-                break
 
 
 def add_arguments(parser) -> None:
@@ -54,10 +35,11 @@ def add_arguments(parser) -> None:
 def run(args) -> int:
     from dataclasses import replace
 
+    from gearbox_mbs.io import check_output_paths
     from gearbox_mbs.reduced.cell_mapping import MapSpec, compute_map, plot_map
     from models.gearboxes.seed004_star import parameters
     t0 = time.perf_counter()
-    check_output_files(**{"--out": args.out, "--plot": args.plot, "--checkpoint": args.checkpoint})
+    check_output_paths(**{"--out": args.out, "--plot": args.plot, "--checkpoint": args.checkpoint})
     params = parameters()
     spec = MapSpec(plane=args.plane, grid=args.grid, speed_rpm=args.speed_rpm, power=args.power_kw * 1e3,
                    zeta=args.zeta, n_periods=args.periods, n_steps=args.steps, lyapunov=args.lyapunov,

@@ -38,9 +38,9 @@ def run(args) -> int:
     from gearbox_mbs.io import save_figure_atomic
     from gearbox_mbs.reduced.dynamics_classify import class_names, class_runs
     from models.gearboxes.seed004_star import parameters
-    from gearbox_mbs.cli.basin import check_output_files
+    from gearbox_mbs.io import check_output_paths
     t0 = time.perf_counter()
-    check_output_files(**{"--out": args.out, "--plot": args.plot})
+    check_output_paths(**{"--out": args.out, "--plot": args.plot})
     lo, hi = _DEFAULT[args.parameter]
     lo = lo if args.start is None else args.start
     hi = hi if args.stop is None else args.stop

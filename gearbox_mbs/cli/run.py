@@ -68,8 +68,8 @@ def run(args) -> int:
     sc = _call(mod, "scenario", args.level)
     gb = _call(mod, "gearbox", args.level)
     out = args.out or f"{sc.name}.npz"
-    from gearbox_mbs.cli.basin import check_output_files
-    check_output_files(**{"--out": out})       # before the run, not after minutes of it
+    from gearbox_mbs.io import check_output_paths
+    check_output_paths(**{"--out": out})       # before the run, not after minutes of it
     sim = Simulation(gb, sc, housing=args.housing, quiet=args.quiet or args.json, t_end=args.t_end,
                      housing_formulation=args.housing_formulation,
                      housing_element=element)

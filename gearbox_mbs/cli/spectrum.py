@@ -122,8 +122,8 @@ def analyse(path, *, channel=None, fs_hz=None, teeth=None, speed_rpm=None, mate_
 
 
 def run(args) -> int:
-    from gearbox_mbs.cli.basin import check_output_files
-    check_output_files(**{"--plot": args.plot, "--waterfall": args.waterfall})
+    from gearbox_mbs.io import check_output_paths
+    check_output_paths(**{"--plot": args.plot, "--waterfall": args.waterfall})
     for option, value in (("--segment", args.segment), ("--speed-channel", args.speed_channel)):
         if value is not None and not args.waterfall:      # would be ignored silently
             raise ParameterError(option, value, "only sets the waterfall: give --waterfall FILE.png too")
