@@ -35,20 +35,39 @@ def add_arguments(parser) -> None:
 def run(args) -> int:
     from dataclasses import replace
 
+    from gearbox_mbs.errors import ParameterError, check_int, check_real
     from gearbox_mbs.io import check_output_paths
     from gearbox_mbs.reduced.cell_mapping import MapSpec, compute_map, plot_map
     from models.gearboxes.seed004_star import parameters
     t0 = time.perf_counter()
     check_output_paths(**{"--out": args.out, "--plot": args.plot, "--checkpoint": args.checkpoint})
     params = parameters()
-    spec = MapSpec(plane=args.plane, grid=args.grid, speed_rpm=args.speed_rpm, power=args.power_kw * 1e3,
-                   zeta=args.zeta, n_periods=args.periods, n_steps=args.steps, lyapunov=args.lyapunov,
-                   tol=args.tol)
+    # the numeric options by their option names, in the unit they are given in, before any work (MapSpec and
+    # OperatingPoint check the same ranges again under their field names); --periods: at least the MapSpec's
+    # n_keep Poincaré points (2·k_max: periods up to k_max detected)
+    grid = check_int("--grid", args.grid, 1, 4000)
+    speed_rpm = check_real("--speed-rpm", args.speed_rpm, 0.0, 1e5, lo_open=True, unit="r/min")
+    power_kw = check_real("--power-kw", args.power_kw, 0.0, 1e5, unit="kW")
+    zeta = None if args.zeta is None else check_real("--zeta", args.zeta, 0.0, 2.0)
+    periods = check_int("--periods", args.periods, MapSpec.n_keep)
+    steps = check_int("--steps", args.steps, 4, 100000)
+    tol = check_real("--tol", args.tol, 0.0, None, lo_open=True)
+    seed = check_int("--seed", args.seed, 0)
+    # the centred random cases draw within ±9 r/min / ±10 kW of the operating point (random_excitation.
+    # centred_case): their lower limit must stay above zero
+    centred = {"speed": ("--speed-rpm", speed_rpm, 9.0, "r/min"), "power": ("--power-kw", power_kw, 10.0, "kW")}
+    if args.random in centred:
+        option, value, margin, unit = centred[args.random]
+        if value <= margin:
+            raise ParameterError(option, value, f"must be above {margin:g} {unit} with --random {args.random} "
+                                                f"(its draws reach {margin:g} {unit} below it)")
+    spec = MapSpec(plane=args.plane, grid=grid, speed_rpm=speed_rpm, power=power_kw * 1e3, zeta=zeta,
+                   n_periods=periods, n_steps=steps, lyapunov=args.lyapunov, tol=tol)
     rnd = None
     if args.random:
         from gearbox_mbs.reduced.random_excitation import centred_case
         rnd = replace(centred_case(args.random, spec.speed_rpm, spec.power), method=args.random_method,
-                      seed=args.seed)
+                      seed=seed)
     res = compute_map(params, spec, checkpoint=args.checkpoint, backend=args.backend, quiet=args.quiet or args.json,
                       random=rnd)
     summ = res.summary()

@@ -9,6 +9,11 @@ _DEFAULT = {"speed": (4000.0, 20000.0), "power": (1500.0, 4000.0), "damping": (0
 K_MAX = 16             # largest period detected; needs 2·K_MAX kept points
 KEEP_MAX = 4096        # Poincaré points per value: far more than a diagram shows
 STATES_MAX = 6_400_000  # kept states num·keep (8 coordinates each: ≈ 410 MB), the default 64 at the largest --num
+#: --start/--stop per --parameter: (option unit, low, high, high open) — the ranges the library checks
+#: (OperatingPoint: speed (0, 1e5] r/min, power [0, 1e8] W; StarTrainParameters: zeta [0, 2], eps [0, 1);
+#: backlash b0 [0, 1e-2] m, here in units of the length scale L); None = the high end depends on the parameter set
+_RANGES = {"speed": ("r/min", 0.0, 1e5, False), "power": ("kW", 0.0, 1e5, False), "damping": ("", 0.0, 2.0, False),
+           "eps": ("", 0.0, 1.0, True), "backlash": ("b0/L", 0.0, None, False)}
 
 
 def add_arguments(parser) -> None:
@@ -34,23 +39,39 @@ def run(args) -> int:
     import numpy as np
 
     from gearbox_mbs.reduced.cell_mapping import bifurcation, plot_bifurcation
-    from gearbox_mbs.errors import check_int
+    from gearbox_mbs.errors import ParameterError, check_int, check_real
     from gearbox_mbs.io import save_figure_atomic
     from gearbox_mbs.reduced.dynamics_classify import class_names, class_runs
     from models.gearboxes.seed004_star import parameters
     from gearbox_mbs.io import check_output_paths
     t0 = time.perf_counter()
     check_output_paths(**{"--out": args.out, "--plot": args.plot})
-    lo, hi = _DEFAULT[args.parameter]
-    lo = lo if args.start is None else args.start
-    hi = hi if args.stop is None else args.stop
-    num = check_int("num", args.num, 1, 100000)  # bounded: the result holds num·keep states
+    params = parameters()
+    # the numeric options by their option names, in the unit they are given in, before any work
+    # (the library checks the same ranges again under its own field names)
+    num = check_int("--num", args.num, 1, 100000)  # bounded: the result holds num·keep states
     keep = _check_keep(args.keep, args.periods, num)
-    vals = np.linspace(lo, hi, num)
+    steps = check_int("--steps", args.steps, 4, 100000)
+    speed_rpm = check_real("--speed-rpm", args.speed_rpm, 0.0, 1e5, lo_open=True, unit="r/min")
+    power_kw = check_real("--power-kw", args.power_kw, 0.0, 1e5, unit="kW")
+    unit, r_lo, r_hi, hi_open = _RANGES[args.parameter]
+    if r_hi is None:        # backlash: the parameter set's largest b0 (1e-2 m) in units of its length scale
+        r_hi = 1e-2 / params.length_scale
+    lo, hi = _DEFAULT[args.parameter]
+    ends = []
+    for option, value, default in (("--start", args.start, lo), ("--stop", args.stop, hi)):
+        if value is None:
+            ends.append(default)
+            continue
+        try:
+            ends.append(check_real(option, value, r_lo, r_hi, lo_open=args.parameter == "speed", hi_open=hi_open,
+                                   unit=unit))
+        except ParameterError as err:   # one line that also says which parameter the range belongs to
+            raise ParameterError(option, value, f"{err.valid} for --parameter {args.parameter}") from None
+    vals = np.linspace(ends[0], ends[1], num)
     scale = 1e3 if args.parameter == "power" else 1.0
-    res = bifurcation(parameters(), args.parameter, vals * scale, speed_rpm=args.speed_rpm,
-                      power=args.power_kw * 1e3, n_periods=args.periods, n_keep=keep, n_steps=args.steps,
-                      k_max=K_MAX, backend=args.backend)
+    res = bifurcation(params, args.parameter, vals * scale, speed_rpm=speed_rpm, power=power_kw * 1e3,
+                      n_periods=args.periods, n_keep=keep, n_steps=steps, k_max=K_MAX, backend=args.backend)
     summ = res.summary()
     summ["wall_s"] = time.perf_counter() - t0
     # contiguous runs of one class → readable intervals
@@ -78,8 +99,8 @@ def _check_keep(keep, periods, num: int) -> int:
     range."""
     from gearbox_mbs.errors import ParameterError, check_int
     lo = 2 * K_MAX
-    hi = min(check_int("periods", periods, lo), KEEP_MAX, STATES_MAX // num)
+    hi = min(check_int("--periods", periods, lo), KEEP_MAX, STATES_MAX // num)
     if isinstance(keep, bool) or not isinstance(keep, int) or not lo <= keep <= hi:
-        raise ParameterError("keep", keep, f"must be an integer in [{lo}, {hi}] ({lo} points detect periods up "
+        raise ParameterError("--keep", keep, f"must be an integer in [{lo}, {hi}] ({lo} points detect periods up "
                              f"to {K_MAX}; at most --periods, {KEEP_MAX}, and {STATES_MAX} / --num stored states)")
     return keep

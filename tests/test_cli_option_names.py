@@ -1,0 +1,61 @@
+"""CLI errors name the option the user typed, its value in the option's unit and the valid range, in one
+stderr line with exit 2, before anything is written."""
+
+import pytest
+
+from gearbox_mbs.cli import main
+
+def _one_line_error(capsys, argv, tmp_path, *expected):
+    out = tmp_path / "never.npz"
+    assert main([*argv, "--out", str(out), "--json"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1, err
+    for text in expected:
+        assert text in err, err
+    assert not out.exists()
+    return err
+
+
+# ---------------------------------------------------------------------------------------------- basin
+@pytest.mark.parametrize("argv, expected", [
+    (["--periods", "0"], "--periods = 0 is invalid: must be an integer in [32, inf]"),
+    (["--periods", "20"], "--periods = 20 is invalid"),           # below the 32 kept Poincaré points
+    (["--power-kw", "-3"], "--power-kw = -3.0 is invalid: must be in [0, 100000] kW"),   # kW, not W
+    (["--speed-rpm", "0"], "--speed-rpm = 0.0 is invalid: must be in (0, 100000] r/min"),
+    (["--grid", "0"], "--grid = 0 is invalid: must be an integer in [1, 4000]"),
+    (["--steps", "2"], "--steps = 2 is invalid: must be an integer in [4, 100000]"),
+    (["--tol", "0"], "--tol = 0.0 is invalid: must be in (0, inf)"),
+    (["--zeta", "3"], "--zeta = 3.0 is invalid: must be in [0, 2]"),
+    (["--seed", "-1"], "--seed = -1 is invalid"),
+    (["--random", "power", "--power-kw", "5"], "--power-kw = 5.0 is invalid: must be above 10 kW"),
+    (["--random", "speed", "--speed-rpm", "5"], "--speed-rpm = 5.0 is invalid: must be above 9 r/min"),
+])
+def test_basin_errors_name_the_option(argv, expected, capsys, tmp_path):
+    _one_line_error(capsys, ["basin", *argv], tmp_path, "gearbox-mbs basin: error: " + expected)
+
+
+# ---------------------------------------------------------------------------------------------- bifurcation
+@pytest.mark.parametrize("argv, expected", [
+    (["--periods", "0"], "--periods = 0 is invalid: must be an integer in [32, inf]"),
+    (["--power-kw", "-3"], "--power-kw = -3.0 is invalid: must be in [0, 100000] kW"),
+    (["--speed-rpm", "-1"], "--speed-rpm = -1.0 is invalid: must be in (0, 100000] r/min"),
+    (["--steps", "2"], "--steps = 2 is invalid: must be an integer in [4, 100000]"),
+    (["--num", "0"], "--num = 0 is invalid: must be an integer in [1, 100000]"),
+    (["--keep", "5"], "--keep = 5 is invalid: must be an integer in [32, 400]"),
+    (["--start", "-5"], "--start = -5.0 is invalid: must be in (0, 100000] r/min for --parameter speed"),
+    (["--parameter", "power", "--stop", "1e6"],                    # kW as typed (was "power = 1e9 … W")
+     "--stop = 1000000.0 is invalid: must be in [0, 100000] kW for --parameter power"),
+    (["--parameter", "damping", "--start", "3"], "--start = 3.0 is invalid: must be in [0, 2] for --parameter damping"),
+    (["--parameter", "eps", "--stop", "1"], "--stop = 1.0 is invalid: must be in [0, 1) for --parameter eps"),
+    (["--parameter", "backlash", "--start", "-1"], "--start = -1.0 is invalid: must be in [0, "),
+])
+def test_bifurcation_errors_name_the_option(argv, expected, capsys, tmp_path):
+    _one_line_error(capsys, ["bifurcation", *argv], tmp_path, "gearbox-mbs bifurcation: error: " + expected)
+
+
+def test_bifurcation_check_keep_names_the_periods_option():
+    from gearbox_mbs.cli.bifurcation import _check_keep
+    from gearbox_mbs.errors import ParameterError
+    with pytest.raises(ParameterError) as e:
+        _check_keep(64, 10, 400)
+    assert e.value.field == "--periods"
