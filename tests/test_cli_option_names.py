@@ -1,9 +1,12 @@
 """CLI errors name the option the user typed, its value in the option's unit and the valid range, in one
-stderr line with exit 2, before anything is written."""
+stderr line with exit 2, before anything is written; ``bifurcation --quiet`` and its progress bar."""
 
 import pytest
 
 from gearbox_mbs.cli import main
+
+TINY_BIF = ["-n", "2", "--periods", "40", "--keep", "32", "--steps", "16", "--backend", "numpy"]
+
 
 def _one_line_error(capsys, argv, tmp_path, *expected):
     out = tmp_path / "never.npz"
@@ -59,3 +62,27 @@ def test_bifurcation_check_keep_names_the_periods_option():
     with pytest.raises(ParameterError) as e:
         _check_keep(64, 10, 400)
     assert e.value.field == "--periods"
+
+
+def test_bifurcation_quiet_and_progress_bar(capsys):
+    assert main(["bifurcation", *TINY_BIF]) == 0
+    err = capsys.readouterr().err
+    assert "bifurcation speed" in err and "2/2" in err      # the bar counts the swept values
+    assert main(["bifurcation", *TINY_BIF, "--quiet"]) == 0
+    assert capsys.readouterr().err == ""
+    assert main(["bifurcation", *TINY_BIF, "--json"]) == 0  # --json implies no bar
+    assert capsys.readouterr().err == ""
+
+
+def test_bifurcation_progress_chunks_do_not_change_the_result():
+    import numpy as np
+
+    from gearbox_mbs.reduced.cell_mapping import BIFURCATION_CHUNK, bifurcation
+    from models.gearboxes.seed004_star import parameters
+    # every value is integrated on its own: splitting the sweep into chunks for the bar is bit-identical
+    v = np.linspace(6000.0, 12000.0, BIFURCATION_CHUNK + 3)
+    kw = dict(n_periods=34, n_keep=32, n_steps=8, backend="numpy")
+    a = bifurcation(parameters(), "speed", v, **kw)
+    b = bifurcation(parameters(), "speed", v, quiet=False, **kw)
+    assert np.array_equal(a.points, b.points) and np.array_equal(a.codes, b.codes)
+    assert np.array_equal(a.lyap, b.lyap, equal_nan=True)

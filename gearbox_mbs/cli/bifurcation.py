@@ -32,6 +32,7 @@ def add_arguments(parser) -> None:
     parser.add_argument("--out", default=None, help="write the diagram (npz)")
     parser.add_argument("--plot", default=None, help="write a PNG of the diagram")
     parser.add_argument("--backend", default="numba", choices=["numba", "numpy"])
+    parser.add_argument("--quiet", action="store_true", help="no progress bar")
     parser.add_argument("--json", action="store_true", help="print one JSON summary object")
 
 
@@ -71,7 +72,8 @@ def run(args) -> int:
     vals = np.linspace(ends[0], ends[1], num)
     scale = 1e3 if args.parameter == "power" else 1.0
     res = bifurcation(params, args.parameter, vals * scale, speed_rpm=speed_rpm, power=power_kw * 1e3,
-                      n_periods=args.periods, n_keep=keep, n_steps=steps, k_max=K_MAX, backend=args.backend)
+                      n_periods=args.periods, n_keep=keep, n_steps=steps, k_max=K_MAX, backend=args.backend,
+                      quiet=args.quiet or args.json)
     summ = res.summary()
     summ["wall_s"] = time.perf_counter() - t0
     # contiguous runs of one class → readable intervals

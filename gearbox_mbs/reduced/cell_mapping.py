@@ -370,10 +370,14 @@ class BifurcationResult:
                 "wall_s": self.wall_s}
 
 
+#: values integrated per kernel call when :func:`bifurcation` shows a progress bar (a multiple of the SIMD block of 8)
+BIFURCATION_CHUNK = 64
+
+
 def bifurcation(params: StarTrainParameters, parameter: str, values, *, speed_rpm: float = 9000.0,
                 power: float = 3.0e6, n_periods: int = 400, n_steps: int = 64, n_keep: int = 64, k_max: int = 16,
                 tol: float = 1e-5, lyapunov: bool = True, lyap_tol: float = 1e-2, y0=None,
-                backend: str = "numba") -> BifurcationResult:
+                backend: str = "numba", quiet: bool = True) -> BifurcationResult:
     """Bifurcation diagram: integrate every parameter value from ``y0`` (default 0) and keep Poincaré points.
 
     Parameters
@@ -385,6 +389,9 @@ def bifurcation(params: StarTrainParameters, parameter: str, values, *, speed_rp
     n_periods, n_steps, n_keep, k_max, tol : integration and period-detection settings [-]
     lyapunov : compute the largest Lyapunov exponent (chaos = exponent > lyap_tol [1/period])
     y0 : initial state [-], shape (2(N+1),)
+    backend : "numba" or "numpy"
+    quiet : no progress bar (default); with False a tqdm bar counts the values, integrated in chunks of
+        :data:`BIFURCATION_CHUNK` (each value is integrated on its own: the result does not depend on the chunks)
     """
     check_choice("parameter", parameter, BIFURCATION_PARAMETERS)
     t0 = time.perf_counter()
@@ -409,9 +416,23 @@ def bifurcation(params: StarTrainParameters, parameter: str, values, *, speed_rp
     {"speed": speed, "power": pw, "damping": zeta, "eps": eps, "backlash": b}[parameter][:] = vals
     omega, torque = _omega_torque(model, speed, pw)
     Y0 = np.zeros((n, 2 * model.n_q)) if y0 is None else np.tile(np.asarray(y0, float), (n, 1))
-    batch = rk.make_batch(Y0, omega, torque, zeta, b, eps, params.te_amplitude / params.length_scale)
-    out, ly = rk.integrate_cells(model, tables, batch, n_periods, n_keep, backend=backend,
-                                 lyapunov_d0=1e-7 if lyapunov else 0.0, n_trans_lyap=n_periods // 2)
+    te = params.te_amplitude / params.length_scale
+    bar = None
+    if not quiet:
+        from tqdm import tqdm
+        bar = tqdm(total=n, desc=f"bifurcation {parameter}", unit="value")
+    parts = []
+    for s in range(0, n, BIFURCATION_CHUNK if bar is not None else n):
+        i = slice(s, min(s + BIFURCATION_CHUNK if bar is not None else n, n))
+        batch = rk.make_batch(Y0[i], omega[i], torque[i], zeta[i], b[i], eps[i], te)
+        parts.append(rk.integrate_cells(model, tables, batch, n_periods, n_keep, backend=backend,
+                                        lyapunov_d0=1e-7 if lyapunov else 0.0, n_trans_lyap=n_periods // 2))
+        if bar is not None:
+            bar.update(i.stop - i.start)
+    if bar is not None:
+        bar.close()
+    out = np.concatenate([p[0] for p in parts])
+    ly = np.concatenate([p[1] for p in parts])
     codes, per = classify_samples(out, tol, k_max, lyap=ly if lyapunov else None, lyap_tol=lyap_tol)
     return BifurcationResult(parameter=parameter, values=vals, points=out[:, :, [0, model.n_q]], codes=codes,
                              periods=per, lyap=ly, wall_s=time.perf_counter() - t0)
