@@ -86,3 +86,43 @@ def test_bifurcation_progress_chunks_do_not_change_the_result():
     b = bifurcation(parameters(), "speed", v, quiet=False, **kw)
     assert np.array_equal(a.points, b.points) and np.array_equal(a.codes, b.codes)
     assert np.array_equal(a.lyap, b.lyap, equal_nan=True)
+
+
+# ---------------------------------------------------------------------------------------------- spectrum, study
+@pytest.mark.parametrize("window, why", [("foo", "Invalid window name"), ("kaiser", "must have parameters")])
+def test_spectrum_window_names_the_option(window, why, capsys, tmp_path):
+    import numpy as np
+    p = tmp_path / "sig.csv"
+    np.savetxt(p, np.sin(np.arange(500) * 0.3)[:, None], delimiter=",", header="acc", comments="")
+    png = tmp_path / "spec.png"
+    assert main(["spectrum", str(p), "--fs", "1000", "--window", window, "--plot", str(png), "--json"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and why in err
+    assert err.startswith(f"gearbox-mbs spectrum: error: --window = {window!r} is invalid: must be a scipy.signal "
+                          "window name")
+    assert not png.exists()
+
+
+def test_study_out_errors_name_the_option(capsys, tmp_path):
+    f = tmp_path / "a_file"
+    f.write_text("x")
+    for out, valid in ((f, "is a file: give a folder"), (f / "sub", f"lies below the file {str(f)!r}")):
+        assert main(["study", "--level", "test", "--housing", "rigid", "--cases", "perfect", "--out", str(out),
+                     "--quiet"]) == 2
+        err = capsys.readouterr().err
+        assert err == f"gearbox-mbs study: error: --out = {str(out)!r} is invalid: {valid}" + (
+            " (the study writes one results file per case and its tables into it)\n" if out == f else ": give a folder\n")
+    assert f.read_text() == "x"
+
+
+@pytest.mark.parametrize("argv, expected", [
+    (["--workers", "0"], "--workers = 0 is invalid: must be an integer in [1, 64]"),
+    (["--cases", "bogus"], "--cases = 'bogus' is invalid: must be one of"),
+    (["--cases", ","], "--cases = ',' is invalid: must name at least one case"),
+])
+def test_study_options_are_named(argv, expected, capsys, tmp_path):
+    out = tmp_path / "o"
+    assert main(["study", "--level", "test", "--housing", "rigid", "--out", str(out), "--quiet", *argv]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and err.startswith("gearbox-mbs study: error: " + expected), err
+    assert not out.exists()

@@ -73,7 +73,9 @@ def analyse(path, *, channel=None, fs_hz=None, teeth=None, speed_rpm=None, mate_
     """
     from gearbox_mbs import signal as sig
     from gearbox_mbs.field_data import read_signal
-    # the numeric options by their option names, before any file is read (--t-start: once the record is)
+    # the numeric options (and --window) by their option names, before any file is read (--t-start: once the
+    # record is)
+    _check_window(window)
     if fs_hz is not None:
         fs_hz = check_real("--fs", fs_hz, 0.0, lo_open=True, unit="Hz")
     n_peaks = check_int("--n-peaks", n_peaks, 1)
@@ -119,6 +121,16 @@ def analyse(path, *, channel=None, fs_hz=None, teeth=None, speed_rpm=None, mate_
            "shaft_names": hints.get("shaft_names", {}) if teeth is None else {},
            "peaks": [row(p) for p in peaks], "warnings": warnings}
     return s, spec, peaks, out
+
+
+def _check_window(window) -> None:
+    """``--window``: a scipy.signal window that needs no parameter, else a ParameterError naming the option."""
+    import scipy.signal
+    try:
+        scipy.signal.get_window(window, 8, fftbins=True)
+    except (ValueError, TypeError) as err:
+        raise ParameterError("--window", window, "must be a scipy.signal window name that needs no parameter, "
+                             f"e.g. hann, flattop, boxcar, hamming, blackmanharris (scipy: {err})") from None
 
 
 def run(args) -> int:

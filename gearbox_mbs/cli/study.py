@@ -9,6 +9,12 @@ holds a finished run, and writes DIR/study_table.csv/.md, DIR/study_metrics.csv 
 
 from __future__ import annotations
 
+from pathlib import Path
+
+#: library field → the option it comes from (errors name the option the user typed); t_end is left as it is:
+#: tests/test_study.py expects "t_end" in the --t-end steady-window error
+_OPTIONS = {"cases": "--cases", "level": "--level", "housing": "--housing", "housing_element": "--housing-element"}
+
 
 def add_arguments(parser) -> None:
     parser.add_argument("--level", default="coarse", choices=["test", "coarse", "full"],
@@ -35,14 +41,26 @@ def add_arguments(parser) -> None:
 
 def run(args) -> int:
     from gearbox_mbs.cli import emit_json
-    from gearbox_mbs.study import StudySettings, run_study
+    from gearbox_mbs.errors import ParameterError, check_int
+    from gearbox_mbs.study import StudySettings, expand_cases, run_study
 
     element = getattr(args, "housing_element", None)
     if args.housing == "rigid" and element is not None:     # it would be ignored silently
         raise ValueError(f"--housing-element = {element!r} is invalid with --housing rigid (no housing "
                          "finite elements): leave it out, or choose --housing coarse|full")
-    settings = StudySettings(level=args.level, housing=args.housing, t_end=args.t_end,
-                             housing_element=element)
+    # the options by their option names before any case runs (run_study and StudySettings check the same
+    # values again under their field names: out_dir, workers, cases)
+    check_int("--workers", args.workers, 1, 64)
+    _check_out_folder(args.out)
+    try:
+        expand_cases(args.cases)
+        settings = StudySettings(level=args.level, housing=args.housing, t_end=args.t_end,
+                                 housing_element=element)
+    except ParameterError as err:
+        option = _OPTIONS.get(err.field)
+        if option is None:
+            raise
+        raise ParameterError(option, err.value, err.valid) from None
     rep = run_study(args.cases, settings, args.out, workers=args.workers, quiet=args.quiet or args.json,
                     figures=not args.no_figures)
     ok = all(c["status"] == "ok" for c in rep.cases.values())
@@ -55,3 +73,17 @@ def run(args) -> int:
         print(f"study: {len(rep.cases)} cases, wrote {rep.table_md} and {rep.table_csv}"
               + (f", {len(rep.figures)} figures" if rep.figures else "") + f" ({rep.wall_s:.0f} s)")
     return 0 if ok else 1
+
+
+def _check_out_folder(out) -> None:
+    """``--out`` must be a folder or a path where one can be made: not a file, not below a file."""
+    from gearbox_mbs.errors import ParameterError
+    p = Path(out)
+    if p.exists() and not p.is_dir():
+        raise ParameterError("--out", str(out), "is a file: give a folder (the study writes one results file "
+                             "per case and its tables into it)")
+    for parent in p.parents:
+        if parent.exists():
+            if not parent.is_dir():
+                raise ParameterError("--out", str(out), f"lies below the file {str(parent)!r}: give a folder")
+            break
