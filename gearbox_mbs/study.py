@@ -183,19 +183,25 @@ def finished(path: Path, settings: StudySettings) -> bool:
     """True when ``path`` holds a finished (status ok) run of this case with these settings.
 
     Raises ValueError when it holds a run of other settings (a different level/housing/time window): results
-    of two set-ups are never mixed in one table; choose another ``--out``.
+    of two set-ups are never mixed in one table; choose another ``--out``. Also when it is not a study's
+    results file (unreadable, or no study metadata, e.g. written by ``gearbox-mbs run``): the study would
+    overwrite a file it did not write.
     """
     if not path.is_file():
         return False
     from gearbox_mbs.io import load_npz
     try:
         _, meta = load_npz(path)
-    except Exception:       # unreadable (never written by us: our writes are atomic): run again
-        return False
-    if meta.get("study", {}).get("settings") not in (None, settings.describe()):
+    except Exception:       # unreadable: never written by us (our writes are atomic)
+        meta = None
+    if not isinstance(meta, dict) or not isinstance(meta.get("study"), dict):
+        what = "is not a readable results file" if meta is None else "holds no study metadata (e.g. written by " \
+            "`gearbox-mbs run`)"
+        raise ValueError(f"{path} {what}: the study would overwrite it; move it away or use another --out")
+    if meta["study"].get("settings") not in (None, settings.describe()):
         raise ValueError(f"{path} holds a run with study settings {meta['study']['settings']}, not "
                          f"{settings.describe()}: use another --out (results of two set-ups are not mixed)")
-    return meta.get("status") == "ok" and "study" in meta
+    return meta.get("status") == "ok"
 
 
 def run_case(name: str, settings: StudySettings, out_dir, quiet: bool = True) -> dict:

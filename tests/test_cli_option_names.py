@@ -126,3 +126,24 @@ def test_study_options_are_named(argv, expected, capsys, tmp_path):
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and err.startswith("gearbox-mbs study: error: " + expected), err
     assert not out.exists()
+
+
+@pytest.mark.parametrize("kind", ["run", "garbage"])
+def test_study_refuses_to_overwrite_a_file_it_did_not_write(kind, capsys, tmp_path):
+    import numpy as np
+
+    from gearbox_mbs.io import save_npz_atomic
+    out = tmp_path / "o"
+    out.mkdir()
+    f = out / "perfect.npz"
+    if kind == "run":   # the results contract of `gearbox-mbs run`: a finished run, but no study metadata
+        save_npz_atomic(f, {"t": np.linspace(0.0, 0.1, 11)}, {"status": "ok", "script": "baseline"})
+    else:
+        f.write_bytes(b"not a zip archive")
+    before = f.read_bytes()
+    assert main(["study", "--level", "test", "--housing", "rigid", "--cases", "perfect", "--out", str(out),
+                 "--no-figures", "--quiet"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and err.startswith(f"gearbox-mbs study: error: {f} ")
+    assert ("no study metadata" if kind == "run" else "not a readable results file") in err
+    assert f.read_bytes() == before and sorted(p.name for p in out.iterdir()) == ["perfect.npz"]
