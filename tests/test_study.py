@@ -138,7 +138,7 @@ def test_cli_study_bad_cases_or_out_is_one_line_exit_2(tmp_path, capsys):
     f = tmp_path / "a_file"
     f.write_text("x")
     for argv, field in ((["--cases", ",", "--out", str(tmp_path / "o")], "cases"),
-                        (["--cases", "perfect", "--out", str(f)], "out_dir")):
+                        (["--cases", "perfect", "--out", str(f)], "--out")):
         assert main(["study", *argv]) == 2
         err = capsys.readouterr().err
         assert field in err and len(err.strip().splitlines()) == 1
@@ -146,7 +146,7 @@ def test_cli_study_bad_cases_or_out_is_one_line_exit_2(tmp_path, capsys):
     # a run too short for a steady window (was: simulated, then failed in the table step)
     assert main(["study", "--cases", "perfect", "--level", "test", "--t-end", "0.001",
                  "--out", str(tmp_path / "o")]) == 2
-    assert "t_end" in capsys.readouterr().err and not (tmp_path / "o").exists()
+    assert "--t-end" in capsys.readouterr().err and not (tmp_path / "o").exists()
     with pytest.raises(ValueError, match="steady window"):
         StudySettings(level="test", t_end=0.2, steady_start=0.19)
 

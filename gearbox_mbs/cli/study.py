@@ -11,9 +11,9 @@ from __future__ import annotations
 
 from pathlib import Path
 
-#: library field → the option it comes from (errors name the option the user typed); t_end is left as it is:
-#: tests/test_study.py expects "t_end" in the --t-end steady-window error
-_OPTIONS = {"cases": "--cases", "level": "--level", "housing": "--housing", "housing_element": "--housing-element"}
+#: library field → the option it comes from (errors name the option the user typed)
+_OPTIONS = {"cases": "--cases", "level": "--level", "housing": "--housing", "housing_element": "--housing-element",
+            "t_end": "--t-end"}
 
 
 def add_arguments(parser) -> None:
