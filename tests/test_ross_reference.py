@@ -229,3 +229,20 @@ def test_linear_rotor_system_checks_shapes_and_indices():
     with pytest.raises(ValueError, match=r"^load_dofs = \[5\].*\[0, 1\]"):
         linear_rotor.LinearRotorSystem(M=I2, K=I2, C=Z2, load_dofs=np.array([5]))
     linear_rotor.LinearRotorSystem(M=I2, K=I2, C=Z2, load_dofs=np.array([1]))     # a valid one is accepted
+
+
+def test_campbell_rows_are_the_frequencies_at_each_speed_and_whirl_pairs_split_symmetrically():
+    # one linearisation reused over speeds must give the per-speed results; and gyroscopic splitting of a
+    # lateral double mode is antisymmetric to first order in Ω: (f_forward + f_backward)/2 = f(0) up to
+    # O((Ω/ω)²) — at 300 rpm about 1e-6 relative here (checked with a margin: 1e-4)
+    rot = R.geared_rotor(4)
+    cb = X.campbell(rot, [0.0, 300.0, 3000.0], n_modes=8)
+    for i, sp in enumerate((0.0, 300.0, 3000.0)):
+        assert np.allclose(cb[i], X.geared_frequencies(rot, sp, 8)["f_hz"], rtol=1e-10)
+    f0 = cb[0]
+    pairs = [j for j in range(len(f0) - 1) if abs(f0[j + 1] / f0[j] - 1) < 1e-6]     # double modes at rest
+    assert pairs, "the geared rotor has lateral double modes"
+    for j in pairs:
+        lo, hi = cb[1, j], cb[1, j + 1]
+        assert hi > lo                                        # they split with speed
+        assert abs(0.5 * (lo + hi) / f0[j] - 1) < 1e-4

@@ -441,6 +441,20 @@ def geared_frequencies(rotor, speed_rpm: float = 0.0, n_modes: int = 24) -> dict
     return dict(f_hz=f.tolist(), energy=_energy_w(Mw, V), n_dof=int(Mw.shape[0]))
 
 
+def campbell(rotor, speeds_rpm, n_modes: int = 12) -> np.ndarray:
+    """Natural frequencies [Hz] (len(speeds_rpm), n_modes) of the geared rotor over shaft-1 speeds
+    ``speeds_rpm`` [1/min] — a Campbell diagram: one linearisation at rest (as :func:`geared_frequencies`),
+    the gyroscopic matrix per speed."""
+    m0 = build_geared(rotor, 0.0)
+    Mw, Kw, T, ix, iy = linearized_small_motion(m0)
+    out = np.full((len(speeds_rpm), n_modes), np.nan)
+    for i, sp in enumerate(speeds_rpm):
+        G = _geared_gyroscopic(rotor, Mw, ix, iy, sp) if sp else None
+        f, _ = natural_frequencies(Mw, Kw, G, n_modes)
+        out[i, :len(f)] = f
+    return out
+
+
 def _energy_w(Mw, V) -> list[dict]:
     """Kinetic-energy shares lateral (u_x, u_y, θ_x, θ_y) / axial (u_z) / torsional (φ) per mode [-]."""
     n = Mw.shape[0]
