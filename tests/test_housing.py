@@ -299,8 +299,11 @@ def test_vtu_modes_and_time_series_round_trip(coarse, tmp_path):
 
 def test_cli_housing_json(capsys):
     from gearbox_mbs.cli import main
-    assert main(["housing", "--mesh", "coarse", "--json"]) == 0
+    # linear tets explicitly: the JSON contract and the reduction check, not the element (tet10, the
+    # default, costs ≈ 30 s on first use; its frequencies are checked in the slow tests)
+    assert main(["housing", "--mesh", "coarse", "--element", "tet4", "--json"]) == 0
     out = json.loads(capsys.readouterr().out)
+    assert out["element"] == "tet4"
     assert {"n_nodes", "n_tets", "f_full_hz", "f_reduced_hz", "reduction_s", "cached"} <= set(out)
     assert len(out["f_full_hz"]) == len(out["f_reduced_hz"]) == 10
     assert np.all(np.abs(np.array(out["f_reduced_hz"]) / np.array(out["f_full_hz"]) - 1) < 0.01)

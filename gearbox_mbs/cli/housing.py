@@ -17,9 +17,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="coarse (committed, ≤ 2,000 nodes), full (generated, ≈ 10k nodes) or a mesh FILE "
                              "readable by meshio (.msh/.vtu/.inp) with named seat and base node sets")
     parser.add_argument("--modes", type=int, default=30, help="fixed-interface normal modes (default 30)")
-    parser.add_argument("--element", choices=("tet4", "tet10"), default="tet4",
-                        help="linear tets (default) or quadratic tets (mid-edge nodes added; far less stiff "
-                             "in wall bending, ≈ 6× the DOF)")
+    parser.add_argument("--element", choices=("tet4", "tet10"), default=None,
+                        help="quadratic tets (mid-edge nodes added, ≈ 6× the DOF) — the default, as in the "
+                             "gearbox (linear tets lock in the 50 mm walls: ≈ 2× too stiff in frequency) — "
+                             "or linear tets (fast; first use of tet10 on the coarse mesh ≈ 30–40 s, on the "
+                             "full mesh ≈ 15 min, then cached)")
     parser.add_argument("--n-freq", type=int, default=10, help="frequencies to compare (default 10)")
     parser.add_argument("--seat-sets", default=None,
                         help="comma-separated seat node-set names of a user FILE (default: the four seed seats)")
@@ -36,6 +38,9 @@ def run(args) -> int:
     from gearbox_mbs.fem.housing import load_housing, summary
     from gearbox_mbs.fem.mesh import SEAT_NAMES
 
+    from gearbox_mbs.fem.housing import default_element
+
+    element = args.element or default_element(args.mesh)        # what the gearbox model uses
     n_modes = check_int("modes", args.modes, 1, 500)
     n_freq = check_int("n_freq", args.n_freq, 1, 100)
     unit = check_real("length_unit_m", args.length_unit_m, 0, None, lo_open=True, unit="m")
@@ -43,11 +48,11 @@ def run(args) -> int:
     if not seats:
         raise ValueError(f"seat_sets = {args.seat_sets!r} is invalid: need at least one name")
     out = summary(args.mesh, n_modes=n_modes, n_freq=n_freq, seat_names=seats, base_name=args.base_set,
-                  length_unit_m=unit, use_cache=not args.no_cache, element=args.element)
+                  length_unit_m=unit, use_cache=not args.no_cache, element=element)
     if args.vtu or args.png:
         from gearbox_mbs.fem import vtu
         h = load_housing(args.mesh, n_modes=n_modes, seat_names=seats, base_name=args.base_set,
-                         length_unit_m=unit, element=args.element)
+                         length_unit_m=unit, element=element)
         if args.vtu:
             out["vtu"] = str(vtu.write_modes_vtu(h, args.vtu, n=n_freq))
         if args.png:
