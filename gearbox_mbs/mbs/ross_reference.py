@@ -579,19 +579,13 @@ def time_response(rotor, case, dt: float, stiffness=None, gears=None, method: st
         delta[m] = law.deflection(t[m], Q[m], Qt[m])
     ch = {"gear1.x": q1[:, 0], "gear1.y": q1[:, 1], "gear2.x": q2[:, 0], "gear2.y": q2[:, 1],
           "mesh_deflection": delta}
-    win = t >= case.steady_start - 1e-12
-    if not win.any():                    # shorter run than the steady window: RMS over all of it
-        win[:] = True
     newton = -1
     try:
         newton = int(mbs.sys["dynamicSolver"].it.newtonStepsCount)
     except Exception:
         pass
-    rms = {k: float(np.sqrt(np.mean(v[win] ** 2))) for k, v in ch.items()}
-    return dict(time=t, channels=ch, newton_iterations=newton, rms=rms,
-                mean={k: float(np.mean(v[win])) for k, v in ch.items()}, wall_s=wall, build_s=build_s,
-                steps=n_steps, s_per_step=wall / max(n_steps, 1), status=status, dt=dt, method=method,
-                n_coordinates=7 * model.info["n_nodes"], n_elements=rotor.n_elements)
+    return _response(case, t, ch, wall_s=wall, build_s=build_s, steps=n_steps, status=status, dt=dt, method=method,
+                     n_coordinates=7 * model.info["n_nodes"], n_elements=rotor.n_elements, newton_iterations=newton)
 
 
 # ---------------------------------------------------------------------------------------------------
@@ -656,15 +650,21 @@ def _linear_result(sysm, case, t, W, wall, build_s, method, rotor, newton=0, sta
     g1, g2, v = sysm["gear1"], sysm["gear2"], sysm["v"]
     ch = {"gear1.x": W[:, g1], "gear1.y": W[:, g1 + 1], "gear2.x": W[:, g2], "gear2.y": W[:, g2 + 1],
           "mesh_deflection": W @ v}
+    return _response(case, t, ch, wall_s=wall, build_s=build_s, steps=len(t) - 1, status=status,
+                     dt=float(t[1] - t[0]), method=method, n_coordinates=int(W.shape[1]),
+                     n_elements=rotor.n_elements, newton_iterations=newton)
+
+
+def _response(case, t, ch: dict, **info) -> dict:
+    """Result dict of a time response: ``time``, ``channels``, their ``rms`` and ``mean`` over the steady
+    window t ≥ ``case.steady_start`` (all of it for a shorter run), ``s_per_step`` [s] and ``info``
+    (``wall_s``, ``steps``, …)."""
     win = t >= case.steady_start - 1e-12
     if not win.any():                    # shorter run than the steady window: RMS over all of it
         win[:] = True
-    n_steps = len(t) - 1
     return dict(time=t, channels=ch, rms={k: float(np.sqrt(np.mean(x[win] ** 2))) for k, x in ch.items()},
-                mean={k: float(np.mean(x[win])) for k, x in ch.items()}, wall_s=wall, build_s=build_s,
-                steps=n_steps, s_per_step=wall / max(n_steps, 1), status=status, dt=float(t[1] - t[0]),
-                method=method, n_coordinates=int(W.shape[1]), n_elements=rotor.n_elements,
-                newton_iterations=newton)
+                mean={k: float(np.mean(x[win])) for k, x in ch.items()},
+                s_per_step=info["wall_s"] / max(info["steps"], 1), **info)
 
 
 def linear_time_response(rotor, case, dt: float, stiffness=None, gears=None, t_end: float | None = None,
