@@ -44,6 +44,7 @@ import numpy as np
 
 from gearbox_mbs.errors import check_choice, check_real
 from gearbox_mbs.fem.craig_bampton import ReducedHousing
+from gearbox_mbs.mbs.linear_rotor import sparse_container
 
 AXES = ("x", "y", "z")
 FORMULATIONS = ("linear", "ffrf")
@@ -235,10 +236,8 @@ class HousingHandles:
 
 
 def _matrix_container(A):
-    import exudyn as exu
-    c = exu.MatrixContainer()
-    c.SetWithDenseMatrix(np.asarray(A, float), useDenseMatrix=False)
-    return c
+    """Exudyn sparse ``MatrixContainer`` with every non-zero entry of ``A`` (rel_tol 0: nothing dropped)."""
+    return sparse_container(A, rel_tol=0.0)
 
 
 def add_housing(mbs, housing: ReducedHousing, mass_damping: float = 0.0, stiffness_damping: float = 1.0e-5,
