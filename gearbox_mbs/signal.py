@@ -47,6 +47,16 @@ def _as_signal(x, name: str = "x") -> np.ndarray:
     return a
 
 
+def _one_sided_amplitude(X: np.ndarray, w: np.ndarray) -> np.ndarray:
+    """Peak amplitudes from the rfft ``X`` (last axis) of a signal windowed by ``w``: c·|X_k| / Σw with
+    c = 2, except c = 1 at DC and at Nyquist (even window length)."""
+    amp = np.abs(X) * (2.0 / np.sum(w))
+    amp[..., 0] *= 0.5
+    if w.size % 2 == 0:
+        amp[..., -1] *= 0.5
+    return amp
+
+
 def _window(window, n: int) -> np.ndarray:
     try:
         return np.asarray(scipy.signal.get_window(window, n, fftbins=True), dtype=float)
@@ -176,12 +186,8 @@ def amplitude_spectrum(x, fs_hz: float, window: str = "hann", *, detrend: str | 
     n = x.size
     w = _window(window, n)
     X = scipy.fft.rfft(w * x)
-    amp = np.abs(X) * (2.0 / np.sum(w))
-    amp[0] *= 0.5
-    if n % 2 == 0:
-        amp[-1] *= 0.5
     f = scipy.fft.rfftfreq(n, 1.0 / fs)
-    return Spectrum(f, amp, np.angle(X), str(window), fs, n, X, w)
+    return Spectrum(f, _one_sided_amplitude(X, w), np.angle(X), str(window), fs, n, X, w)
 
 
 # -------------------------------------------------------------------------------------------------- Welch
@@ -602,11 +608,7 @@ def waterfall(x, fs_hz: float, *, segment_s: float, overlap: float = 0.75, windo
     w = _window(window, nseg)
     segs = np.lib.stride_tricks.sliding_window_view(x, nseg)[::hop]
     segs = scipy.signal.detrend(segs, axis=1, type="constant")
-    X = scipy.fft.rfft(segs * w, axis=1)
-    amp = np.abs(X) * (2.0 / np.sum(w))
-    amp[:, 0] *= 0.5
-    if nseg % 2 == 0:
-        amp[:, -1] *= 0.5
+    amp = _one_sided_amplitude(scipy.fft.rfft(segs * w, axis=1), w)
     starts = np.arange(segs.shape[0]) * hop
     tc = t0_s + (starts + 0.5 * (nseg - 1)) / fs
     shaft = None
