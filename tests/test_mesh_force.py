@@ -72,6 +72,18 @@ def test_tilt_spin_recovers_composed_rotation():
         assert gphi == pytest.approx(phi, abs=1e-6)
 
 
+def fd_jacobians(law, t, q, qt, h=1e-9):
+    """Central differences of −Q of ``law`` with respect to q (step h) and q_t (step 1e3 h)."""
+    Jq = np.empty((14, 14))
+    Jt = np.empty((14, 14))
+    for i in range(14):
+        d = np.zeros(14)
+        d[i] = h
+        Jq[:, i] = -(law.force(t, q + d, qt) - law.force(t, q - d, qt)) / (2 * h)
+        Jt[:, i] = -(law.force(t, q, qt + 1e3 * d) - law.force(t, q, qt - 1e3 * d)) / (2e3 * h)
+    return Jq, Jt
+
+
 def state(rng, t, e1, e2):
     q = np.r_[q_from(rng.normal(0, 2e-6, 3), *rng.normal(0, 2e-5, 2), nominal(t)[0] + e1),
               q_from(rng.normal(0, 2e-6, 3), *rng.normal(0, 2e-5, 2), nominal(t)[1] + e2)]
@@ -87,14 +99,7 @@ def test_jacobian_matches_finite_differences(e1):
     q, qt = state(rng, t, e1, 0.0)
     J = el.jacobian(t, q, qt, 1.0, 0.0)
     Jt = el.jacobian(t, q, qt, 0.0, 1.0)
-    h = 1e-9
-    Jfd = np.empty((14, 14))
-    Jtfd = np.empty((14, 14))
-    for i in range(14):
-        dq = np.zeros(14)
-        dq[i] = h
-        Jfd[:, i] = -(el.force(t, q + dq, qt) - el.force(t, q - dq, qt)) / (2 * h)
-        Jtfd[:, i] = -(el.force(t, q, qt + dq * 1e3) - el.force(t, q, qt - dq * 1e3)) / (2 * h * 1e3)
+    Jfd, Jtfd = fd_jacobians(el, t, q, qt)
     st = el.slices(*[el.small_motion(q, qt, t)[i] for i in (0, 1, 3, 4)])
     assert (st["drive"].any() or st["back"].any())
     # tolerance: 1e-5 of the largest entry (central differences on N/m ~1e9-1e10 entries)

@@ -18,8 +18,8 @@ from gearbox_mbs.geometry.iso6336 import iso6336_stiffness
 from gearbox_mbs.geometry.slices import HelixSlices, normal_sign
 from gearbox_mbs.mesh_force import SlicedHalfMesh, TabulatedStiffness, half_mesh_geometry
 # the builder's shaft-node reference orientation (local x → global z) and node coordinates [u, Δp] for
-# R = R_tilt R_z(spin) R_ref, shared with the force-law tests
-from test_mesh_force import P_REF
+# R = R_tilt R_z(spin) R_ref, and the central-difference Jacobians, shared with the force-law tests
+from test_mesh_force import P_REF, fd_jacobians
 from test_mesh_force import q_from as q_node
 
 OMEGA = 62.8          # pinion speed magnitude [rad/s] (600 r/min)
@@ -75,18 +75,6 @@ def contact_state(law, geom, flank, t, rng):
               q_node(rng.normal(0, 3e-7, 3), *rng.normal(0, 2e-6, 2), pn2)]
     qt = rng.normal(0, 1e-4, 14)
     return q, qt
-
-
-def fd_jacobians(law, t, q, qt, h=1e-9):
-    """Central differences of −Q with respect to q and q_t."""
-    Jq = np.empty((14, 14))
-    Jt = np.empty((14, 14))
-    for i in range(14):
-        d = np.zeros(14)
-        d[i] = h
-        Jq[:, i] = -(law.force(t, q + d, qt) - law.force(t, q - d, qt)) / (2 * h)
-        Jt[:, i] = -(law.force(t, q, qt + 1e3 * d) - law.force(t, q, qt - 1e3 * d)) / (2e3 * h)
-    return Jq, Jt
 
 
 CASES = [(d, f, dv) for d in (1, -1) for f in ("drive", "back") for dv in (False, True)]
