@@ -266,16 +266,13 @@ def build_geared(rotor, speed_rpm: float = 0.0, stiffness=None, gears=None, forc
         for i in (0, len(nn) - 1):
             _add_bearing(mbs, eii, ground, nn[i], (xy[0], xy[1], float(z[i])), rotor.bearing_k, c_b)
     alpha = rotor.pressure_angle
-    rp1, rp2 = 0.5 * rotor.gear1.pitch_diameter, 0.5 * rotor.gear2.pitch_diameter
     normal = np.array([math.sin(alpha), math.cos(alpha), 0.0])     # line of centres +x, gear 1 spins +z
     r21 = rotor.ratio
 
     def nominal(t):
         return om1 * t, -r21 * om1 * t, om1, -r21 * om1
 
-    rb1, rb2 = rp1 * math.cos(alpha), rp2 * math.cos(alpha)
-    ip1, ip2 = gear_data[0][2], gear_data[1][2]
-    m_eq = ip1 * ip2 / (ip2 * rb1**2 + ip1 * rb2**2)
+    rb1, rb2, m_eq = _mesh_radii_mass(rotor, gears)
     law = SpurMeshSpring(normal, rb1, rb2, stiffness or constant_stiffness(rotor.mesh_stiffness), P_REF_Z, P_REF_Z,
                          nominal, damping_ratio=mesh_damping_ratio, m_eq=m_eq)
     n = 14
@@ -371,14 +368,20 @@ def small_motion_basis(model: RefModel) -> tuple[np.ndarray, np.ndarray, np.ndar
     return T, ix, ix + 1
 
 
-def linearized_small_motion(model: RefModel):
-    """(M, K) of Exudyn's linearisation at rest in small-motion coordinates, T, θ_x / θ_y indices."""
+def _small_motion_matrices(model: RefModel):
+    """(M, K, D) of Exudyn's linearisation at rest in small-motion coordinates, T, θ_x / θ_y indices."""
     import exudyn as exu
 
     model.mbs.Assemble()
-    M, K, _ = exu.solver.ComputeLinearizedSystem(model.mbs, exu.SimulationSettings())
+    mats = exu.solver.ComputeLinearizedSystem(model.mbs, exu.SimulationSettings())
     T, ix, iy = small_motion_basis(model)
-    return T.T @ np.asarray(M) @ T, T.T @ np.asarray(K) @ T, T, ix, iy
+    return (*(T.T @ np.asarray(A) @ T for A in mats), T, ix, iy)
+
+
+def linearized_small_motion(model: RefModel):
+    """(M, K) of Exudyn's linearisation at rest in small-motion coordinates, T, θ_x / θ_y indices."""
+    Mw, Kw, _, T, ix, iy = _small_motion_matrices(model)
+    return Mw, Kw, T, ix, iy
 
 
 def gyroscopic_matrix(Mw, ix, iy, spin, polar_extra) -> np.ndarray:
@@ -409,6 +412,16 @@ def _gear_data(rotor, gears=None) -> tuple:
     """((mass [kg], I_d [kg·m²], I_p [kg·m²]) of gear 1, of gear 2): ``gears`` or the rotor's."""
     return gears or ((rotor.gear1.mass, rotor.gear1.Id, rotor.gear1.Ip),
                      (rotor.gear2.mass, rotor.gear2.Id, rotor.gear2.Ip))
+
+
+def _mesh_radii_mass(rotor, gears=None) -> tuple[float, float, float]:
+    """Base radii r_b1, r_b2 [m] and the mesh's equivalent mass m_eq = I_p1 I_p2 / (I_p2 r_b1² + I_p1 r_b2²)
+    [kg] (ROSS's definition)."""
+    gd = _gear_data(rotor, gears)
+    ca = math.cos(rotor.pressure_angle)
+    rb1, rb2 = 0.5 * rotor.gear1.pitch_diameter * ca, 0.5 * rotor.gear2.pitch_diameter * ca
+    ip1, ip2 = gd[0][2], gd[1][2]
+    return rb1, rb2, ip1 * ip2 / (ip2 * rb1**2 + ip1 * rb2**2)
 
 
 def _geared_gyroscopic(rotor, Mw, ix, iy, speed_rpm: float, gears=None) -> np.ndarray:
@@ -602,27 +615,19 @@ def linear_system(rotor, speed_rpm: float, gears=None, bearing_c: float = 0.0) -
     [N·s/m]. Also returns ``m_eq`` [kg], the mesh's equivalent mass (ROSS's definition, see
     :func:`build_geared`) and ``n_dof``.
     """
-    import exudyn as exu
-
     model = build_geared(rotor, 0.0, stiffness=constant_stiffness(0.0), gears=gears, bearing_c=bearing_c)
-    model.mbs.Assemble()
-    M, K, D = exu.solver.ComputeLinearizedSystem(model.mbs, exu.SimulationSettings())
-    T, ix, iy = small_motion_basis(model)
-    Mw, Kw, Dw = (T.T @ np.asarray(A) @ T for A in (M, K, D))
+    Mw, Kw, Dw, T, ix, iy = _small_motion_matrices(model)
     nn = rotor.n_elements + 1
     mid = rotor.n_elements // 2
-    gd = _gear_data(rotor, gears)
     G = _geared_gyroscopic(rotor, Mw, ix, iy, speed_rpm, gears)
     a = rotor.pressure_angle
-    rb1 = 0.5 * rotor.gear1.pitch_diameter * math.cos(a)
-    rb2 = 0.5 * rotor.gear2.pitch_diameter * math.cos(a)
+    rb1, rb2, m_eq = _mesh_radii_mass(rotor, gears)
     g1, g2 = 6 * mid, 6 * (nn + mid)
     v = np.zeros(Mw.shape[0])
     v[g1:g1 + 2] = math.sin(a), math.cos(a)
     v[g1 + 5] = rb1
     v[g2:g2 + 2] = -math.sin(a), -math.cos(a)
     v[g2 + 5] = rb2
-    m_eq = gd[0][2] * gd[1][2] / (gd[1][2] * rb1**2 + gd[0][2] * rb2**2)
     return dict(M=Mw, K=Kw, D=Dw, G=G, v=v, gear1=g1, gear2=g2, m_eq=m_eq, n_dof=int(Mw.shape[0]))
 
 
