@@ -57,6 +57,25 @@ def _jsonable(obj):
     return repr(obj)
 
 
+def resolve_housing_element(housing, element):
+    """The finite element ('tet4' | 'tet10') of ``housing`` ('rigid' | a mesh level | a reduced housing), or
+    None for the rigid housing; ``element`` None = the level's default
+    (:func:`gearbox_mbs.fem.housing.default_element`) or the reduced housing's own element."""
+    from gearbox_mbs.fem.housing import ELEMENTS, default_element
+
+    if element is not None:
+        check_choice("housing_element", element, ELEMENTS)
+    if housing is None or (isinstance(housing, str) and housing == "rigid"):
+        return None
+    if isinstance(housing, str):
+        return element or default_element(housing)
+    own = (getattr(housing, "settings", None) or {}).get("element")
+    if element is not None and own is not None and element != own:
+        raise ParameterError("housing_element", element, f"must be {own!r} (the element of the given reduced "
+                                                          "housing) or None")
+    return own or element
+
+
 class Simulation:
     """One run of the Exudyn gearbox model.
 
@@ -95,30 +114,13 @@ class Simulation:
         self.scenario = scenario
         self.housing = housing
         self.housing_formulation = check_choice("housing_formulation", housing_formulation, ("linear", "ffrf"))
-        self.housing_element = self._resolve_element(housing, housing_element)
+        self.housing_element = resolve_housing_element(housing, housing_element)
         self.solver = solver or scenario.solver
         if not isinstance(self.solver, SolverSettings):
             raise ParameterError("solver", type(self.solver).__name__, "must be a SolverSettings")
         self.output = output or OutputSettings()
         self.quiet = quiet
         self.model = None
-
-    @staticmethod
-    def _resolve_element(housing, element):
-        """The housing's finite element ('tet4' | 'tet10'), or None for the rigid housing."""
-        from gearbox_mbs.fem.housing import ELEMENTS, default_element
-
-        if element is not None:
-            check_choice("housing_element", element, ELEMENTS)
-        if housing is None or (isinstance(housing, str) and housing == "rigid"):
-            return None
-        if isinstance(housing, str):
-            return element or default_element(housing)
-        own = (getattr(housing, "settings", None) or {}).get("element")
-        if element is not None and own is not None and element != own:
-            raise ParameterError("housing_element", element, f"must be {own!r} (the element of the given reduced "
-                                                              "housing) or None")
-        return own or element
 
     def _housing_object(self):
         if self.housing is None or (isinstance(self.housing, str) and self.housing == "rigid"):

@@ -29,6 +29,7 @@ from pathlib import Path
 import numpy as np
 
 from gearbox_mbs.errors import ParameterError, check_choice, check_int, check_real
+from gearbox_mbs.simulation import HOUSINGS, resolve_housing_element
 
 # ---------------------------------------------------------------------------------- deviation definitions
 #: the seed 002/003 error set-up, chosen once (the seed names neither the gear nor the plane):
@@ -85,7 +86,6 @@ CASES = {
 #: the intermediate tilts of the optional tilt sweep [°] (0 and 0.03° are the cases perfect and tilt)
 SWEEP_TILTS_DEG = (0.005, 0.01, 0.015, 0.02, 0.025)
 LEVELS = ("test", "coarse", "full")
-HOUSINGS = ("rigid", "coarse", "full")
 #: defaults per level: simulated time [s], start of the steady-state window [s]. At the test level (load
 #: ramp 0.03 s) 0.1–0.42 s is 0.32 s of steady state: Δf = 3.1 Hz, 2.5 periods of the 7.81 Hz line.
 LEVEL_DEFAULTS = {"test": (0.42, 0.1), "coarse": (1.5, 0.3), "full": (1.5, 0.3)}
@@ -144,10 +144,7 @@ class StudySettings:
     def __post_init__(self):
         check_choice("level", self.level, LEVELS)
         check_choice("housing", self.housing, HOUSINGS)
-        from gearbox_mbs.fem.housing import ELEMENTS, default_element
-        el = None if self.housing_element is None else check_choice("housing_element", self.housing_element, ELEMENTS)
-        el = None if self.housing == "rigid" else (el or default_element(self.housing))
-        object.__setattr__(self, "housing_element", el)
+        object.__setattr__(self, "housing_element", resolve_housing_element(self.housing, self.housing_element))
         t_def, s_def = LEVEL_DEFAULTS[self.level]
         t_end = t_def if self.t_end is None else check_real("t_end", self.t_end, 0.0, 100.0, lo_open=True, unit="s")
         ss = min(s_def, 0.5 * t_end) if self.steady_start is None else \
