@@ -336,9 +336,10 @@ def _duffing_backbone() -> Comparison:
         br = continue_frc(hb, 0.8, 1.5, settings=ContinuationSettings(max_domega=0.001))
         if br.status != "ok":
             raise RuntimeError(f"continuation ended with status {br.status!r} at F = {force}")
+        a_pk, om_pk = _duffing_peak(zeta, gamma, force)
         ours.append(max(hb.harmonic_amplitudes(x)[0, 1] for x in br.X))
-        ref.append(_duffing_peak(zeta, gamma, force)[0])
-        labels.append(f"a_peak F={force:g} (Omega_pk={_duffing_peak(zeta, gamma, force)[1]:.4f})")
+        ref.append(a_pk)
+        labels.append(f"a_peak F={force:g} (Omega_pk={om_pk:.4f})")
     return _cmp(ours, ref, labels)
 
 
@@ -398,6 +399,14 @@ def _rk4_vs_hb() -> Comparison:
 
 
 # --------------------------------------------------------------------------- reduced: star planetary
+def _star_base(p):
+    """(cos β_b [-], base radius r_b(z) [m]) of the star train's gears, written out from the parameters:
+    tan α_t = tan α_n / cos β, tan β_b = tan β cos α_t, r_b = m_n z cos α_t / (2 cos β)."""
+    at = math.atan(math.tan(p.alpha_n) / math.cos(p.beta))
+    cb = math.cos(math.atan(math.tan(p.beta) * math.cos(at)))
+    return cb, lambda z: p.module_n * z * math.cos(at) / (2 * math.cos(p.beta))
+
+
 def _star_train_physical_frequencies(p) -> np.ndarray:
     """Elastic frequencies [Hz] of the physical torsional star train, written out here from the parameters
     (not from the model builder): y = r_b θ (all angles in one sense), masses I/r_b² [kg]; every planet has a
@@ -405,12 +414,7 @@ def _star_train_physical_frequencies(p) -> np.ndarray:
     (external pair: rolling gives r_bs θ_s = −r_bp θ_p; internal: r_bp θ_p = r_br θ_r). The one zero
     eigenvalue (rigid rotation of the train) is dropped."""
     from scipy.linalg import eigh
-    at = math.atan(math.tan(p.alpha_n) / math.cos(p.beta))
-    cb = math.cos(math.atan(math.tan(p.beta) * math.cos(at)))
-
-    def rb(z):
-        return p.module_n * z * math.cos(at) / (2 * math.cos(p.beta))
-
+    cb, rb = _star_base(p)
     n = p.n_planets
     m = np.array([p.inertia_sun / rb(p.z_sun) ** 2] + [p.inertia_planet / rb(p.z_planet) ** 2] * n
                  + [p.inertia_ring / rb(p.z_ring) ** 2])
@@ -444,11 +448,9 @@ def _planet_mode() -> Comparison:
             raise RuntimeError(f"N = {n}: no frequency of multiplicity {n - 1} in {f}")
         ours.append(rep[0])
         # Lin & Parker (1999): sun and ring still, each planet on its two meshes in parallel:
-        # ω² = 2 k cos²β_b r_bp² / I_p (r_bp = m_n z_p cos α_t / (2 cos β), tan β_b = tan β cos α_t)
-        at = math.atan(math.tan(p.alpha_n) / math.cos(p.beta))
-        bb = math.atan(math.tan(p.beta) * math.cos(at))
-        rbp = p.module_n * p.z_planet * math.cos(at) / (2 * math.cos(p.beta))
-        ref.append(math.sqrt(2 * p.k_mean * math.cos(bb) ** 2 * rbp ** 2 / p.inertia_planet) / (2 * math.pi))
+        # ω² = 2 k cos²β_b r_bp² / I_p
+        cb, rb = _star_base(p)
+        ref.append(math.sqrt(2 * p.k_mean * cb ** 2 * rb(p.z_planet) ** 2 / p.inertia_planet) / (2 * math.pi))
         labels.append(f"N={n}")
     return _cmp(ours, ref, labels)
 
@@ -546,10 +548,11 @@ def _rigid_limit() -> Comparison:
     res = sim.run()
     if res.status != "ok":
         raise RuntimeError(f"simulation status {res.status!r}")
-    g = pair_geometry(gb.gear_pair(gb.meshes[0]))
+    pair = gb.gear_pair(gb.meshes[0])
+    g = pair_geometry(pair)
     laws = [h.law for h in model.half_meshes]
     lp = LumpedPair(model.info["J_polar"]["input"], model.info["J_polar"]["output"], g.rb1, g.rb2, g.beta_b,
-                    gb.gear_pair(gb.meshes[0]).pinion.teeth, gb.gear_pair(gb.meshes[0]).gear.teeth,
+                    pair.pinion.teeth, pair.gear.teeth,
                     [(lambda p, L=L: L.stiffness(p)[0].sum()) for L in laws], [L.damping_ratio_coef for L in laws],
                     laws[0].half_backlash, model.drive.k_p, model.drive.k_d,
                     lambda t: (*sc.drive_reference(t), 0.0), sc.load_torque)
