@@ -17,7 +17,7 @@ from dataclasses import asdict, dataclass
 
 from gearbox_mbs.errors import check_real
 from gearbox_mbs.geometry.involute import PairGeometry, pair_geometry
-from gearbox_mbs.params.gears import GearPair, HerringboneGear, as_helical
+from gearbox_mbs.params.gears import GearPair, as_helical
 
 #: coefficients C1…C9 of the q′ series (ISO 6336-1:2019, Table 9)
 Q_SERIES = (0.04723, 0.15551, 0.25791, -0.00635, -0.11654, -0.00193, -0.24188, 0.00529, 0.00182)
@@ -89,7 +89,7 @@ def iso6336_stiffness(pair: GearPair, torque: float | None = None, geometry: Pai
     c_r = 1.0  # gear blank factor C_R (ISO 6336-1, eq. 99): solid disc blanks
     c_b = 0.5 * (basic_rack_factor(g1.dedendum_coef, geom.normal_pressure_angle)
                  + basic_rack_factor(g2.dedendum_coef, geom.normal_pressure_angle))
-    n_helix = 2 if isinstance(pair.pinion, HerringboneGear) else 1
+    n_helix = 2 if pair.is_herringbone else 1
     b_mm = geom.face_width * 1e3
     load = 1.0
     if torque is not None:

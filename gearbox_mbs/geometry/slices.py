@@ -60,7 +60,7 @@ import numpy as np
 from gearbox_mbs.errors import ParameterError, check_choice, check_int, check_real
 from gearbox_mbs.geometry.involute import PairGeometry, pair_geometry, tooth_normal
 from gearbox_mbs.geometry.iso6336 import iso6336_stiffness
-from gearbox_mbs.params.gears import GearPair, HerringboneGear, as_helical
+from gearbox_mbs.params.gears import GearPair, as_helical
 
 SHAPES = ("constant", "smooth")
 
@@ -332,7 +332,7 @@ def herringbone_slices(pair: GearPair, n_slices: int = 20, stagger: float = 0.0,
     each has k_mean = ISO 6336-1 c_γα · b / cos²β_b of one helix (along the normal). The phase of each is referred to its own half
     centre.
     """
-    if not isinstance(pair, GearPair) or not isinstance(pair.pinion, HerringboneGear):
+    if not isinstance(pair, GearPair) or not pair.is_herringbone:
         raise ParameterError("pair", type(pair.pinion).__name__ if isinstance(pair, GearPair) else pair,
                              "must be a GearPair of HerringboneGear")
     check_choice("drive_sign", drive_sign, (1, -1))
