@@ -64,7 +64,7 @@ def run(args) -> int:
     out_dir = Path(args.out)
     if out_dir.exists() and not out_dir.is_dir():
         raise ValueError(f"--out {out_dir}: exists and is not a folder")
-    rows = cmp.rows()
+    rows, summary = cmp.rows(), cmp.summary()
     table = save_csv_atomic(out_dir / "compare_table.csv", rows, _FIELDS)
     import matplotlib
     matplotlib.use("Agg")
@@ -76,7 +76,7 @@ def run(args) -> int:
     res = {"sim": {"file": str(args.sim), "channel": sim.name, "unit": sim.unit, "fs_hz": sim.fs_hz},
            "measured": {"file": str(args.measured), "channel": meas.name, "unit": meas.unit, "fs_hz": meas.fs_hz},
            "mesh_frequency_hz": gmf, "measured_mesh_frequency_hz": gmf_m, "shaft_frequencies_hz": shafts,
-           **cmp.summary(), "rows": rows, "table": str(table), "figure": str(png)}
+           **summary, "rows": rows, "table": str(table), "figure": str(png)}
     if args.json:
         from gearbox_mbs.cli import emit_json
         emit_json(res)
@@ -90,7 +90,7 @@ def run(args) -> int:
         print(f"{(r['label'] or '-'):<14}{f(r['sim_frequency_hz'], '12.3f')}{f(r['meas_frequency_hz'], '12.3f')}"
               f"{f(r['frequency_error_hz'], '9.3f')}{f(r['frequency_error_pct'], '8.2f')}"
               f"{f(r['sim_amplitude'], '12.4g')}{f(r['meas_amplitude'], '12.4g')}{f(r['level_difference_db'], '9.2f')}")
-    s = cmp.summary()
-    print(f"{s['n_matched']} matched lines; RMS level difference {f(s['rms_level_difference_db'], '.2f')} dB; "
+    print(f"{summary['n_matched']} matched lines; RMS level difference "
+          f"{f(summary['rms_level_difference_db'], '.2f')} dB; "
           f"table {table}; figure {png}")
     return 0
