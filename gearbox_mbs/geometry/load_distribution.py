@@ -29,7 +29,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from gearbox_mbs.errors import ParameterError, check_choice, check_int, check_real
-from gearbox_mbs.geometry.deviations import HalfDeviation, slice_gap
+from gearbox_mbs.geometry.deviations import slice_gap
 from gearbox_mbs.geometry.slices import HelixSlices, herringbone_slices
 from gearbox_mbs.params.gears import GearPair
 
@@ -161,10 +161,7 @@ def static_load_distribution(slices, torque: float, devs=(), mesh_phase: float |
     check_choice("drive_sign", drive_sign, (1, -1))
     check_real("axial_shift", axial_shift, -0.1, 0.1, unit="m")
     check_real("theta_pinion", theta_pinion, -1e9, 1e9, unit="rad")
-    devs = list(devs)
-    for d in devs:
-        if not isinstance(d, HalfDeviation):
-            raise ParameterError("devs", type(d).__name__, "must hold HalfDeviation items")
+    devs = list(devs)  # read once per half; slice_gap checks the items
 
     geom = pairs[0][1].geometry
     if theta_gear is None:
