@@ -152,16 +152,7 @@ class MapResult:
     @property
     def boundary(self) -> np.ndarray:
         """Computed cells whose class differs from one of their computed 4 neighbours (missing cells: False)."""
-        c, ok = self.codes, self.computed
-        if ok.all():
-            return boundary_cells(c)
-        b = np.zeros(c.shape, dtype=bool)
-        for a, n in (((slice(1, None), slice(None)), (slice(None, -1), slice(None))),
-                     ((slice(None), slice(1, None)), (slice(None), slice(None, -1)))):
-            d = (c[a] != c[n]) & ok[a] & ok[n]    # neighbouring pairs along one axis, both computed
-            b[a] |= d
-            b[n] |= d
-        return b
+        return boundary_cells(self.codes, mask=self.computed)
 
     def summary(self) -> dict:
         ok = self.computed

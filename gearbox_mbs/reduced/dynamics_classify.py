@@ -116,14 +116,25 @@ def fractions(codes, classes=("P1", "P2", "P4", "Pn", "chaotic")) -> dict:
     return out
 
 
-def boundary_cells(code_map) -> np.ndarray:
-    """Boolean map of cells whose class differs from one of their 4 neighbours (seed's boundary cells)."""
+def boundary_cells(code_map, mask=None) -> np.ndarray:
+    """Boolean map of cells whose class differs from one of their 4 neighbours (seed's boundary cells).
+
+    Parameters
+    ----------
+    code_map : class codes, shape (n_y, n_x)
+    mask : optional boolean map of the valid cells (e.g. the computed cells of a partial map): only pairs of
+        valid neighbours count, invalid cells are never boundary cells (None: all cells valid)
+    """
     c = np.asarray(code_map)
+    mask = None if mask is None else np.asarray(mask, dtype=bool)
     b = np.zeros(c.shape, dtype=bool)
-    b[1:, :] |= c[1:, :] != c[:-1, :]
-    b[:-1, :] |= c[:-1, :] != c[1:, :]
-    b[:, 1:] |= c[:, 1:] != c[:, :-1]
-    b[:, :-1] |= c[:, :-1] != c[:, 1:]
+    for a, n in (((slice(1, None), slice(None)), (slice(None, -1), slice(None))),
+                 ((slice(None), slice(1, None)), (slice(None), slice(None, -1)))):
+        d = c[a] != c[n]                      # neighbouring pairs along one axis
+        if mask is not None:
+            d &= mask[a] & mask[n]
+        b[a] |= d
+        b[n] |= d
     return b
 
 
