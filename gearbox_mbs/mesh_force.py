@@ -282,7 +282,7 @@ class SlicedHalfMesh:
         self.L2 = reference_map(self.p_ref2)
         self.B1, self.B2 = self.geometry.rows(False)
         self.B1b, self.B2b = self.geometry.rows(True)
-        self.B = np.hstack([self.B1, self.B2])        # (S, 12)
+        self.B = np.hstack([self.B1, self.B2])        # (S, 12), C-contiguous (as the numba kernel wants)
         self.Bb = np.hstack([self.B1b, self.B2b])
         g = self.geometry
         self._bf = np.zeros(12)
@@ -302,8 +302,6 @@ class SlicedHalfMesh:
         if self.mu:
             self._fric_table = self._tabulate_friction()
         self._zeros = np.zeros(self.geometry.n_slices)
-        self.B = np.ascontiguousarray(self.B)
-        self.Bb = np.ascontiguousarray(self.Bb)
         if self.compiled and not isinstance(self.stiffness, TabulatedStiffness):
             raise ValueError("compiled=True needs a TabulatedStiffness stiffness function")
 
