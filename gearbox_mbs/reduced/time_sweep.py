@@ -133,6 +133,14 @@ def _period_defect(rec, per: int) -> float:
     return float(np.max(np.abs(rec[per:] - rec[:-per]))) / max(scale, 1e-300)
 
 
+def _record_measures(rec, per: int, n_record: int, measure: str) -> tuple[float, float, float]:
+    """Amplitude, spread (amplitude difference of the record's two halves) and period defect of a record of
+    ``n_record`` periods with ``per`` samples each [-]."""
+    half = n_record // 2 * per
+    spread = abs(amplitude_of(rec[:half], measure) - amplitude_of(rec[half:], measure))
+    return amplitude_of(rec, measure), spread, _period_defect(rec, per)
+
+
 def _arrays(system: PeriodicSystem, steps: int):
     """Kernel arguments: matrices and the input tables at τ = j h/2 (h = 2π/steps)."""
     s = system
@@ -231,10 +239,7 @@ def sweep_rk4(system: PeriodicSystem, omegas, steps_per_period: int = 256, n_tra
         z[n:] *= prev / om  # keep dx/dt̄
         prev = om
         z = kern(z, om, n_tr + n_rec, steps, n_rec, *arrs, rec)
-        amp[i] = amplitude_of(rec, measure)
-        half = n_rec // 2 * steps
-        spread[i] = abs(amplitude_of(rec[:half], measure) - amplitude_of(rec[half:], measure))
-        pdef[i] = _period_defect(rec, steps)
+        amp[i], spread[i], pdef[i] = _record_measures(rec, steps, n_rec, measure)
     wall = time.perf_counter() - t0
     return SweepResult(omegas, amp, spread, z, "rk4", measure,
                        {"wall_s": wall, "steps": int(omegas.size * (n_tr + n_rec) * steps),
@@ -304,10 +309,7 @@ def sweep_solve_ivp(system: PeriodicSystem, omegas, n_transient: int = 100, n_re
         z = sol.y[:, -1]
         x = sol.y[:n, :-1].T
         delta = x @ s.W - s.e(te)
-        amp[i] = amplitude_of(delta, measure)
-        half = n_rec // 2 * sp
-        spread[i] = abs(amplitude_of(delta[:half], measure) - amplitude_of(delta[half:], measure))
-        pdef[i] = _period_defect(delta, sp)
+        amp[i], spread[i], pdef[i] = _record_measures(delta, sp, n_rec, measure)
     wall = time.perf_counter() - t0
     return SweepResult(omegas, amp, spread, z, f"solve_ivp-{method}", measure,
                        {"wall_s": wall, "nfev": int(nfev), "rtol": rtol, "atol": atol}, pdef)
