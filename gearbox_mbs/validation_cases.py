@@ -103,6 +103,14 @@ class ValidationCase:
     full: bool = False
     where: str = ""
 
+    def describe(self) -> dict:
+        """Name, texts and band of the case as a JSON-ready dict (the fields a report row and ``--list``
+        share; band value in ``unit`` or relative)."""
+        b = self.band
+        return {"name": self.name, "title": self.title, "source": self.source, "metric": self.metric,
+                "unit": b.unit, "band": b.value, "band_kind": b.kind, "band_text": b.text, "band_reason": b.reason,
+                "full": self.full, "where": self.where}
+
 
 @dataclass(frozen=True)
 class CaseResult:
@@ -707,10 +715,7 @@ def run_case(case: ValidationCase) -> CaseResult:
     """Evaluate ``case``: compute, compare with the band, time it. Never raises on a case failure
     (an exception becomes ``status="error"`` with its message); library stdout is swallowed so that
     ``--json`` output stays one object."""
-    band = case.band
-    base = dict(name=case.name, title=case.title, source=case.source, metric=case.metric, unit=band.unit,
-                band=band.value, band_kind=band.kind, band_text=band.text, band_reason=band.reason, full=case.full,
-                where=case.where)
+    band, base = case.band, case.describe()
     t0 = time.perf_counter()
     with warnings.catch_warnings(record=True) as caught, contextlib.redirect_stdout(io.StringIO()):
         warnings.simplefilter("always")

@@ -115,9 +115,10 @@ def _meta(args, seconds: float) -> dict:
 
 # --------------------------------------------------------------------------------------------- run
 def _list(cases, as_json: bool) -> int:
-    rows = [{"name": c.name, "set": "full" if c.full else "default", "title": c.title, "source": c.source,
-             "metric": c.metric, "band": c.band.value, "band_kind": c.band.kind, "unit": c.band.unit,
-             "band_text": c.band.text, "band_reason": c.band.reason, "where": c.where} for c in cases]
+    rows = []
+    for c in cases:
+        d = c.describe()
+        rows.append({"name": d.pop("name"), "set": "full" if d.pop("full") else "default", **d})
     if as_json:
         emit_json({"command": "validate", "cases": rows})
         return 0
