@@ -18,9 +18,9 @@ from gearbox_mbs.errors import ParameterError
 from gearbox_mbs.geometry.involute import pair_geometry
 from gearbox_mbs.scenario import Scenario, SolverSettings
 from models.gearboxes import seed002_gearbox as seed
+from test_mbs import mean_mesh_and_bearing_forces
 
 T = 560e3                  # seed 002 output torque [N·m]
-BEARINGS = ("input-fixed", "input-floating", "output-a", "output-b")
 
 
 def _gearbox(friction=0.0):
@@ -91,16 +91,11 @@ def test_coast_thrust_of_the_halves_cancels(coast_run):
 
 def test_coast_bearing_forces_balance_and_the_drive_brakes(coast_run):
     gb, sc, res, _ = coast_run
-    w = res.window()
-    mesh = np.array([sum(res[f"mesh_force_{a}.pinion-gear.{h}"][w].mean() for h in "LR") for a in "xyz"])
-    out = np.array([sum(res[f"bearing_force.{b}.{a}"][w].mean() for b in ("output-a", "output-b")) for a in "xyz"])
-    inp = np.array([sum(res[f"bearing_force.{b}.{a}"][w].mean() for b in ("input-fixed", "input-floating"))
-                    for a in "xyz"])
+    mesh, out, inp, total = mean_mesh_and_bearing_forces(res)
     scale = np.linalg.norm(mesh)
     # as in forward drive: 0.1 % of the mesh force (mean inertia forces vanish in steady state)
     np.testing.assert_allclose(out[:2], mesh[:2], atol=1e-3 * scale)
     np.testing.assert_allclose(inp[:2], -mesh[:2], atol=1e-3 * scale)
-    total = sum(np.array([res[f"bearing_force.{b}.{a}"][w].mean() for a in "xyz"]) for b in BEARINGS)
     np.testing.assert_allclose(total, 0.0, atol=1e-3 * scale)
     # the speed controller now absorbs the power: drive torque = z1/z2 × the (negative) load torque, 1 %
     assert res.mean("torque.input") == pytest.approx(-T * 25 / 32, rel=0.01)

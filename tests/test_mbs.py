@@ -17,6 +17,18 @@ from models.gearboxes import seed002_gearbox as seed
 BEARINGS = ("input-fixed", "input-floating", "output-a", "output-b")
 
 
+def mean_mesh_and_bearing_forces(res):
+    """Steady-window means (x, y, z) [N] of the mesh force on the gear (L + R), the output bearings' and the
+    input bearings' forces, and the sum over all four bearings."""
+    w = res.window()
+
+    def bearings(names):
+        return np.array([sum(res[f"bearing_force.{b}.{a}"][w].mean() for b in names) for a in "xyz"])
+
+    mesh = np.array([sum(res[f"mesh_force_{a}.pinion-gear.{h}"][w].mean() for h in "LR") for a in "xyz"])
+    return mesh, bearings(("output-a", "output-b")), bearings(("input-fixed", "input-floating")), bearings(BEARINGS)
+
+
 @pytest.fixture(scope="module")
 def static_run():
     """Constant (mean ISO) stiffness, no friction, no deviations: 8/8 elements, 4 slices, 0.1 s."""
@@ -50,17 +62,12 @@ def test_herringbone_axial_forces_cancel(static_run):
 
 def test_bearing_forces_balance_mesh_forces(static_run):
     gb, sc, res = static_run
-    w = res.window()
-    mesh = np.array([sum(res[f"mesh_force_{a}.pinion-gear.{h}"][w].mean() for h in "LR") for a in "xyz"])
-    out = np.array([sum(res[f"bearing_force.{b}.{a}"][w].mean() for b in ("output-a", "output-b")) for a in "xyz"])
-    inp = np.array([sum(res[f"bearing_force.{b}.{a}"][w].mean() for b in ("input-fixed", "input-floating"))
-                    for a in "xyz"])
+    mesh, out, inp, total = mean_mesh_and_bearing_forces(res)
     scale = np.linalg.norm(mesh)
     # the output shaft passes the mesh force (on the gear) to its bearings, the input shaft the reaction;
     # 0.1 % of the mesh force (mean inertia forces vanish in steady state)
     np.testing.assert_allclose(out[:2], mesh[:2], atol=1e-3 * scale)
     np.testing.assert_allclose(inp[:2], -mesh[:2], atol=1e-3 * scale)
-    total = sum(np.array([res[f"bearing_force.{b}.{a}"][w].mean() for a in "xyz"]) for b in BEARINGS)
     np.testing.assert_allclose(total, 0.0, atol=1e-3 * scale)      # no external force, only torques
     # floating bearings carry no axial force
     for b in ("input-floating", "output-a", "output-b"):
