@@ -45,7 +45,8 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from gearbox_mbs.errors import ParameterError, check_choice, check_int, check_real
-from gearbox_mbs.geometry.involute import inv, pair_geometry, tooth_normal
+from gearbox_mbs.geometry.involute import (inv, pair_geometry, reference_diameter, tooth_normal,
+                                           transverse_pressure_angle)
 from gearbox_mbs.geometry.iso6336 import iso6336_stiffness
 from gearbox_mbs.geometry.slices import HelixSlices
 from gearbox_mbs.params.gears import GearPair, HerringboneGear
@@ -133,7 +134,7 @@ class LumpedGear:
     def reference_diameter(self) -> float:
         """d = z m_n / cos β [m]."""
         g = self.gear
-        return g.teeth * g.normal_module / math.cos(g.helix_angle)
+        return reference_diameter(g.teeth, g.normal_module, g.helix_angle)
 
     @property
     def root_diameter(self) -> float:
@@ -145,8 +146,8 @@ class LumpedGear:
     def base_radius(self) -> float:
         """r_b = d cos α_t / 2 [m]."""
         g = self.gear
-        at = math.atan(math.tan(g.normal_pressure_angle) / math.cos(g.helix_angle))
-        return 0.5 * self.reference_diameter * math.cos(at)
+        return 0.5 * self.reference_diameter * math.cos(transverse_pressure_angle(g.normal_pressure_angle,
+                                                                                  g.helix_angle))
 
     @property
     def half_mass(self) -> float:
@@ -345,7 +346,7 @@ def _base_half_thickness(g: LumpedGear, backlash: float) -> float:
     """Half tooth-thickness angle at the base circle ψ_b = π/(2z) + 2 x tan α_n / z + inv α_t, thinned by
     j_t / (4 r) for a backlash j_t shared equally by the two gears of a mesh [rad]."""
     gg = g.gear
-    at = math.atan(math.tan(gg.normal_pressure_angle) / math.cos(gg.helix_angle))
+    at = transverse_pressure_angle(gg.normal_pressure_angle, gg.helix_angle)
     psi = math.pi / (2 * gg.teeth) + 2 * gg.profile_shift * math.tan(gg.normal_pressure_angle) / gg.teeth + float(inv(at))
     return psi - backlash / (2.0 * g.reference_diameter)
 
@@ -612,11 +613,17 @@ class LumpedResults:
         return save_npz_atomic(path, {"time": self.time, **self.channels}, meta)
 
 
+def _contact_state(delta, jbn):
+    """Contact state of every half mesh from its deflection δ [m] and normal backlash [m]: 1 drive flank,
+    −1 back flank, 0 open."""
+    return np.where(delta > 0, 1, np.where(delta < -jbn, -1, 0))
+
+
 def _mesh_force(k, c, delta, ddot, jbn, use_backlash):
     """Piecewise force law and contact state (1 drive, −1 back, 0 open)."""
     if not use_backlash:
         return k * delta + c * ddot, np.ones_like(delta, dtype=int)
-    state = np.where(delta > 0, 1, np.where(delta < -jbn, -1, 0))
+    state = _contact_state(delta, jbn)
     fk = np.where(state == 1, k * delta, np.where(state == -1, k * (delta + jbn), 0.0))
     return fk + (state != 0) * c * ddot, state
 
@@ -702,7 +709,7 @@ def simulate(model: PowerSplitModel, t_end: float, steps_per_mesh: int = 64, *, 
             qn = np.linalg.solve(lhs, rhs)
             dn = G @ qn + e
             newton_total += 1
-            st_new = (np.where(dn > 0, 1, np.where(dn < -jbn, -1, 0)) if use_bl else st)
+            st_new = _contact_state(dn, jbn) if use_bl else st
             if np.array_equal(st_new, st):
                 break
             st = st_new
