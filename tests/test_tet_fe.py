@@ -30,6 +30,15 @@ def box_mesh(L, b, h, nx, ny, nz, jitter=0.0, seed=0):
     return pts, tets
 
 
+def fe_box(order, *box, **kw):
+    """:func:`box_mesh` (arguments ``box``, ``kw``) in tet4 or tet10 (``order`` 4 | 10) with its steel K, M."""
+    pts, tets = box_mesh(*box, **kw)
+    if order == 10:
+        pts, tets = tet_fe.to_quadratic(pts, tets)
+    K, M = tet_fe.stiffness_mass(pts, tets, STEEL)
+    return pts, tets, K, M
+
+
 def _solve_with_prescribed(K, f, fixed_dofs, u_fixed):
     n = K.shape[0]
     free = np.setdiff1d(np.arange(n), fixed_dofs)
@@ -43,10 +52,7 @@ def _solve_with_prescribed(K, f, fixed_dofs, u_fixed):
 @pytest.mark.parametrize("order", [4, 10])
 def test_patch_test_linear_field_is_reproduced_exactly(order):
     """Linear displacement on the boundary of a distorted patch → the same linear field inside, uniform stress."""
-    pts, tets = box_mesh(1.0, 1.0, 1.0, 3, 3, 3, jitter=0.3, seed=7)
-    if order == 10:
-        pts, tets = tet_fe.to_quadratic(pts, tets)
-    K, _ = tet_fe.stiffness_mass(pts, tets, STEEL)
+    pts, tets, K, _ = fe_box(order, 1.0, 1.0, 1.0, 3, 3, 3, jitter=0.3, seed=7)
     A = np.array([[1.0, 0.3, -0.2], [0.1, -0.5, 0.4], [0.2, 0.0, 0.7]]) * 1e-3
     u_exact = (pts @ A.T + np.array([1e-4, -2e-4, 3e-4])).ravel()
     bnd = np.flatnonzero((np.isclose(pts, 0) | np.isclose(pts, 1)).any(axis=1))
@@ -62,10 +68,7 @@ def test_patch_test_linear_field_is_reproduced_exactly(order):
 
 @pytest.mark.parametrize("order", [4, 10])
 def test_free_body_has_six_rigid_body_modes_and_exact_mass(order):
-    pts, tets = box_mesh(0.6, 0.3, 0.2, 4, 3, 2, jitter=0.25, seed=3)
-    if order == 10:
-        pts, tets = tet_fe.to_quadratic(pts, tets)
-    K, M = tet_fe.stiffness_mass(pts, tets, STEEL)
+    pts, tets, K, M = fe_box(order, 0.6, 0.3, 0.2, 4, 3, 2, jitter=0.25, seed=3)
     R = tet_fe.rigid_body_modes(pts)
     # K annihilates rigid motions (relative to ‖K‖: round-off)
     assert np.max(np.abs(K @ R)) < 1e-12 * abs(K).max()
@@ -80,10 +83,7 @@ def test_free_body_has_six_rigid_body_modes_and_exact_mass(order):
 
 def _cantilever_tip(n, order):
     L, b, h, F = 1.0, 0.05, 0.05, 1000.0
-    pts, tets = box_mesh(L, b, h, (20 if order == 4 else 10) * n, n, n)
-    if order == 10:
-        pts, tets = tet_fe.to_quadratic(pts, tets)
-    K, M = tet_fe.stiffness_mass(pts, tets, STEEL)
+    pts, tets, K, M = fe_box(order, L, b, h, (20 if order == 4 else 10) * n, n, n)
     fixed = np.flatnonzero(np.isclose(pts[:, 0], 0))
     tip = np.flatnonzero(np.isclose(pts[:, 0], L))
     f = np.zeros(K.shape[0])
