@@ -20,18 +20,21 @@ MATERIAL = Material(youngs_modulus=200e9, poisson_ratio=0.285, density=7850.0, n
 OUTPUT_TORQUE = 560e3
 
 
+def _seed_gear(teeth: int, hand_left: int, bore_diameter: float) -> HerringboneGear:
+    """A gear of the seed's pair: m_n 25 mm, β 26°, α_n 20°, 240 mm per helix, 250 mm gap."""
+    return HerringboneGear(teeth=teeth, normal_module=0.025, helix_angle=math.radians(26.0), face_width=0.240,
+                           gap_width=0.250, hand_left=hand_left, normal_pressure_angle=math.radians(20.0),
+                           bore_diameter=bore_diameter, material=MATERIAL)
+
+
 def pinion(bore_diameter: float = 0.0) -> HerringboneGear:
     """Input pinion, 25 teeth; ``bore_diameter`` [m] (0 = solid)."""
-    return HerringboneGear(teeth=25, normal_module=0.025, helix_angle=math.radians(26.0), face_width=0.240,
-                           gap_width=0.250, hand_left=1, normal_pressure_angle=math.radians(20.0),
-                           bore_diameter=bore_diameter, material=MATERIAL)
+    return _seed_gear(25, 1, bore_diameter)
 
 
 def gear(bore_diameter: float = 0.0) -> HerringboneGear:
     """Output gear, 32 teeth; ``bore_diameter`` [m] (0 = solid)."""
-    return HerringboneGear(teeth=32, normal_module=0.025, helix_angle=math.radians(26.0), face_width=0.240,
-                           gap_width=0.250, hand_left=-1, normal_pressure_angle=math.radians(20.0),
-                           bore_diameter=bore_diameter, material=MATERIAL)
+    return _seed_gear(32, -1, bore_diameter)
 
 
 def gear_pair() -> GearPair:
