@@ -55,7 +55,9 @@ def run(args) -> int:
     seed = check_int("--seed", args.seed, 0)
     # the centred random cases draw within ±9 r/min / ±10 kW of the operating point (random_excitation.
     # centred_case): their lower limit must stay above zero
-    centred = {"speed": ("--speed-rpm", speed_rpm, 9.0, "r/min"), "power": ("--power-kw", power_kw, 10.0, "kW")}
+    from gearbox_mbs.reduced.random_excitation import CENTRED_LIMITS
+    centred = {"speed": ("--speed-rpm", speed_rpm, CENTRED_LIMITS["speed"], "r/min"),
+               "power": ("--power-kw", power_kw, CENTRED_LIMITS["power"] / 1e3, "kW")}
     if args.random in centred:
         option, value, margin, unit = centred[args.random]
         if value <= margin:

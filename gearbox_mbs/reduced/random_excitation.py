@@ -18,7 +18,8 @@ import numpy as np
 
 from gearbox_mbs.errors import ParameterError, check_choice, check_int, check_real
 
-__all__ = ["RandomSpec", "draw", "draw_cells", "random_basin_fractions", "SEED_CASES", "centred_case"]
+__all__ = ["RandomSpec", "draw", "draw_cells", "random_basin_fractions", "SEED_CASES", "centred_case",
+           "CENTRED_LIMITS"]
 
 
 @dataclass(frozen=True)
@@ -69,6 +70,10 @@ SEED_CASES = {
 }
 
 
+#: truncation half-widths of the centred speed [r/min] and power [W] cases of :func:`centred_case` (±3σ, ±10 kW)
+CENTRED_LIMITS = {"speed": 9.0, "power": 1e4}
+
+
 def centred_case(name: str, speed_rpm: float, power: float) -> RandomSpec:
     """Seed case ``name`` of :data:`SEED_CASES`, its speed and power cases centred on the operating point.
 
@@ -80,9 +85,11 @@ def centred_case(name: str, speed_rpm: float, power: float) -> RandomSpec:
     """
     check_choice("random case", name, tuple(SEED_CASES))
     if name == "speed":
-        return RandomSpec("speed", speed_rpm, 3.0, speed_rpm - 9.0, speed_rpm + 9.0)
+        d = CENTRED_LIMITS["speed"]
+        return RandomSpec("speed", speed_rpm, 3.0, speed_rpm - d, speed_rpm + d)
     if name == "power":
-        return RandomSpec("power", power, 3e3, power - 1e4, power + 1e4)
+        d = CENTRED_LIMITS["power"]
+        return RandomSpec("power", power, 3e3, power - d, power + d)
     return SEED_CASES[name]
 
 
