@@ -50,6 +50,13 @@ def check_int(field: str, value, lo: int | None = None, hi: int | None = None) -
     return v
 
 
+def check_bool(field: str, value) -> bool:
+    """Return ``value`` if it is ``True`` or ``False`` (a real bool, not 0/1), else raise."""
+    if not isinstance(value, bool):
+        raise ParameterError(field, value, "must be True or False")
+    return value
+
+
 def check_choice(field: str, value, choices) -> object:
     """Return ``value`` if it is one of ``choices``, else raise."""
     if value not in choices:

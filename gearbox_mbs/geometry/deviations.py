@@ -57,7 +57,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from gearbox_mbs.errors import ParameterError, check_choice, check_int, check_real
+from gearbox_mbs.errors import ParameterError, check_bool, check_choice, check_int, check_real
 from gearbox_mbs.geometry.involute import PairGeometry, mesh_frame
 from gearbox_mbs.geometry.slices import HelixSlices
 
@@ -122,8 +122,7 @@ class HalfDeviation:
         check_real("crowning", self.crowning, -1e-2, 1e-2, unit="m")
         check_real("tilt_in_plane", self.tilt_in_plane, -0.1, 0.1, unit="rad")
         check_real("tilt_out_of_plane", self.tilt_out_of_plane, -0.1, 0.1, unit="rad")
-        if not isinstance(self.tilt_rotating, bool):
-            raise ParameterError("tilt_rotating", self.tilt_rotating, "must be True or False")
+        check_bool("tilt_rotating", self.tilt_rotating)
         check_real("eccentricity", self.eccentricity, 0.0, 0.05, unit="m")
         check_real("eccentricity_phase", self.eccentricity_phase, -1e3, 1e3, unit="rad")
         check_real("lead_slope", self.lead_slope, -1e-2, 1e-2, unit="m")

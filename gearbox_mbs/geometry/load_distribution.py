@@ -28,7 +28,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from gearbox_mbs.errors import ParameterError, check_choice, check_int, check_real
+from gearbox_mbs.errors import ParameterError, check_bool, check_choice, check_int, check_real
 from gearbox_mbs.geometry.deviations import slice_gap
 from gearbox_mbs.geometry.slices import HelixSlices, herringbone_slices
 from gearbox_mbs.params.gears import GearPair
@@ -153,8 +153,7 @@ def static_load_distribution(slices, torque: float, devs=(), mesh_phase: float |
         if l.hand == r.hand:
             raise ParameterError("slices", (l.hand, r.hand), "the halves of a herringbone pair need opposite hands")
     floating = (len(pairs) == 2) if floating is None else floating
-    if not isinstance(floating, bool):
-        raise ParameterError("floating", floating, "must be True or False")
+    check_bool("floating", floating)
     if floating and len(pairs) == 1:
         raise ParameterError("floating", True, "a single helix cannot float axially (no axial balance)")
     check_real("torque", torque, 0.0, 1e9, lo_open=True, unit="N·m")

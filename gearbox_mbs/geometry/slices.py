@@ -57,7 +57,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from gearbox_mbs.errors import ParameterError, check_choice, check_int, check_real
+from gearbox_mbs.errors import ParameterError, check_bool, check_choice, check_int, check_real
 from gearbox_mbs.geometry.involute import PairGeometry, pair_geometry, tooth_normal
 from gearbox_mbs.geometry.iso6336 import iso6336_stiffness
 from gearbox_mbs.params.gears import GearPair, as_helical
@@ -181,8 +181,7 @@ class HelixSlices:
             object.__setattr__(self, "ramp", iso_ramp(ea))
         else:
             check_real("ramp", self.ramp, 0.0, 0.5 * ea, lo_open=True, unit="base pitches (0 < r ≤ ε_α/2)")
-        if not isinstance(self.average, bool):
-            raise ParameterError("average", self.average, "must be True or False")
+        check_bool("average", self.average)
         object.__setattr__(self, "_shape", _Shape(self.shape, ea, float(self.ramp)))
 
     @classmethod

@@ -9,7 +9,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field, replace
 
-from gearbox_mbs.errors import ParameterError, check_choice, check_int, check_real
+from gearbox_mbs.errors import ParameterError, check_bool, check_choice, check_int, check_real
 from gearbox_mbs.params.gears import GearPair, HelicalGear, HerringboneGear, Material, check_name
 
 
@@ -181,8 +181,7 @@ class Bearing:
         check_real("axial_damping", self.axial_damping, 0.0, 1e12, unit="N·s/m")
         check_real("tilt_damping", self.tilt_damping, 0.0, 1e12, unit="N·m·s/rad")
         check_choice("kind", self.kind, BEARING_KINDS)
-        if not isinstance(self.self_aligning, bool):
-            raise ParameterError("self_aligning", self.self_aligning, "must be True or False")
+        check_bool("self_aligning", self.self_aligning)
         if self.kind == "fixed" and self.axial_stiffness <= 0:
             raise ParameterError("axial_stiffness", self.axial_stiffness, "must be > 0 N/m for a 'fixed' bearing")
         if self.seat is not None:
