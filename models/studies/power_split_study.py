@@ -52,6 +52,12 @@ def _fs(res: LumpedResults) -> float:
     return 1.0 / float(res.time[1] - res.time[0])
 
 
+def _shaft_lines(res: LumpedResults) -> dict[str, float]:
+    """Shaft-line labels of the spectra → frequency [Hz]: f3 (G3), f1 (G1), f2 (G2)."""
+    sh = res.metadata["shaft_frequencies_hz"]
+    return {"f3": sh["G3"], "f1": sh["G1"], "f2": sh["G2"]}
+
+
 def dominant_frequencies(x, fs_hz: float, f_mesh: float, shafts: dict, n: int = 3) -> list[tuple[float, str | None]]:
     """The ``n`` strongest lines of ``x`` (frequency [Hz], gear-line label)."""
     spec = amplitude_spectrum(np.asarray(x), fs_hz)
@@ -136,8 +142,7 @@ def metrics(res: LumpedResults, model: PowerSplitModel) -> dict:
     """
     fs = _fs(res)
     fm = res.metadata["mesh_frequency_hz"]
-    shafts = {g: f for g, f in res.metadata["shaft_frequencies_hz"].items() if g in ("G1", "G2", "G3")}
-    shafts = {"f3": shafts["G3"], "f1": shafts["G1"], "f2": shafts["G2"]}
+    shafts = _shaft_lines(res)
     out = response_tables(lambda name: res[name], fs, fm, shafts, static_normal_force(model))
     for g in ("G1", "G5"):
         out["power"][g] = float(np.mean(res[f"torque.{g}"] * res[f"speed.{g}"]))
@@ -242,12 +247,10 @@ def figure_spectrum(res: LumpedResults, channel: str = "mesh_force.G3-G4.R", fma
     """Amplitude spectrum of one channel with the mesh line and shaft sidebands labelled → Figure."""
     from gearbox_mbs.signal import spectrum_figure
 
-    fs = _fs(res)
-    sh = res.metadata["shaft_frequencies_hz"]
-    spec = amplitude_spectrum(res[channel], fs)
+    spec = amplitude_spectrum(res[channel], _fs(res))
     peaks = find_peaks(spec, n_peaks=14, threshold_db=50.0, fmax_hz=fmax_hz)
-    peaks = label_peaks(peaks, res.metadata["mesh_frequency_hz"], {"f3": sh["G3"], "f1": sh["G1"], "f2": sh["G2"]},
-                        df_hz=spec.df_hz, n_harmonics=3, n_sidebands=3)
+    peaks = label_peaks(peaks, res.metadata["mesh_frequency_hz"], _shaft_lines(res), df_hz=spec.df_hz,
+                        n_harmonics=3, n_sidebands=3)
     return spectrum_figure(spec, peaks, unit="N", title=channel, fmax_hz=fmax_hz, db=True)
 
 
