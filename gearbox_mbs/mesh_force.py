@@ -280,10 +280,8 @@ class SlicedHalfMesh:
     def __post_init__(self):
         self.L1 = reference_map(self.p_ref1)
         self.L2 = reference_map(self.p_ref2)
-        self.B1, self.B2 = self.geometry.rows(False)
-        self.B1b, self.B2b = self.geometry.rows(True)
-        self.B = np.hstack([self.B1, self.B2])        # (S, 12), C-contiguous (as the numba kernel wants)
-        self.Bb = np.hstack([self.B1b, self.B2b])
+        self.B = np.hstack(self.geometry.rows(False))     # (S, 12) [B1 | B2], C-contiguous (numba kernel)
+        self.Bb = np.hstack(self.geometry.rows(True))     # back flank
         g = self.geometry
         self._bf = np.zeros(12)
         self._bf[0:3] = -g.friction_dir
