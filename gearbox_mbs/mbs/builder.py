@@ -59,8 +59,6 @@ class Model:
     bearing_objects: dict                   # bearing → Exudyn object number
     drive: SpeedDrive
     drive_node: tuple[str, int]
-    load_node: tuple[str, int]
-    load_sign: float
     mesh_frequency: float                   # [Hz] at the final speed (first mesh)
     housing: object = None
     load_nodes: list = field(default_factory=list)       # (shaft, node index) per load
@@ -328,7 +326,7 @@ def build_model(train: GearTrain, scenario: Scenario, housing=None, drive_freque
     return Model(SC=SC, mbs=mbs, train=train, scenario=scenario, shaft_nodes=shaft_nodes, shaft_z=shaft_z,
                  ratios=ratios, half_meshes=half_meshes, gear_half_nodes=gear_half_nodes,
                  bearing_objects=bearing_objects, drive=drive, drive_node=(train.drive_shaft, i_drive),
-                 load_node=load_nodes[0], load_sign=load_signs[0], load_nodes=load_nodes, load_signs=load_signs, mesh_frequency=float(f_mesh or 0.0),
+                 load_nodes=load_nodes, load_signs=load_signs, mesh_frequency=float(f_mesh or 0.0),
                  housing=handles,
                  info=dict(J_drive_equivalent=J_sys, J_polar=J_polar, mass=mass, drive_kp=k_p, drive_kd=k_d,
                            n_nodes={k: len(v) for k, v in shaft_nodes.items()}))

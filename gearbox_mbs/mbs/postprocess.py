@@ -40,7 +40,7 @@ def channels(model, raw: dict) -> dict:
         for k, ax in enumerate(AXES):
             out[f"bearing_force.{name}.{ax}"] = F[:, k]
     drive = model.drive
-    load_keys = {k[0]: k for k in (model.load_nodes or [model.load_node])}
+    load_keys = {k[0]: k for k in model.load_nodes}
     for sh in model.train.shafts:
         if sh.name == model.drive_node[0]:
             key = model.drive_node
@@ -53,7 +53,7 @@ def channels(model, raw: dict) -> dict:
     qd, qtd = nodes[model.drive_node]
     out[f"torque.{model.drive_node[0]}"] = np.array([drive.torque(tt, qd[m], qtd[m]) for m, tt in enumerate(t)])
     sc = model.scenario
-    for key, sign in zip(model.load_nodes or [model.load_node], model.load_signs or [model.load_sign]):
+    for key, sign in zip(model.load_nodes, model.load_signs):
         if key[0] != model.drive_node[0]:
             out[f"torque.{key[0]}"] = np.array([sign * sc.load_torque(tt) for tt in t])
     for (gear, half), key in model.gear_half_nodes.items():
