@@ -84,7 +84,7 @@ def integrate(model, solver: SolverSettings, t_end: float, quiet: bool = False) 
     dt = time_step(model, solver)
     n_steps = int(round(t_end / dt))
     # ---- sensors
-    wanted = set(model.gear_half_nodes.values()) | {model.drive_node, model.load_node} | set(model.load_nodes or [])
+    wanted = set(model.gear_half_nodes.values()) | {model.drive_node} | set(model.load_nodes)
     node_sensors = {}
     for key in sorted(wanted):
         nn = model.node(*key)
@@ -151,12 +151,11 @@ def integrate(model, solver: SolverSettings, t_end: float, quiet: bool = False) 
         q = np.asarray(mbs.GetSensorStoredData(sq))
         qt = np.asarray(mbs.GetSensorStoredData(sqt))
         data[key] = (q, qt)
-    n = min(len(v[0]) for v in data.values())
-    for name, sb in bearing_sensors.items():
-        n = min(n, len(np.asarray(mbs.GetSensorStoredData(sb))))
+    bearing_data = {name: np.asarray(mbs.GetSensorStoredData(sb)) for name, sb in bearing_sensors.items()}
+    n = min([len(v[0]) for v in data.values()] + [len(v) for v in bearing_data.values()])
     t = next(iter(data.values()))[0][:n, 0]
     nodes = {k: (v[0][:n, 1:], v[1][:n, 1:]) for k, v in data.items()}
-    bearings = {name: np.asarray(mbs.GetSensorStoredData(sb))[:n, 1:4] for name, sb in bearing_sensors.items()}
+    bearings = {name: v[:n, 1:4] for name, v in bearing_data.items()}
     t_reached = float(t[-1]) if n else 0.0
     if status == "ok" and t_reached < n_steps * dt - 0.5 * dt:
         status, message = "failed", "time integration stopped early"
