@@ -6,23 +6,14 @@ import pytest
 
 from gearbox_mbs.reduced.continuation import ContinuationSettings, _locate_folds, continue_frc
 from gearbox_mbs.reduced.harmonic_balance import FourierSeries, HarmonicBalance, PeriodicSystem
-
-
-def _duffing(zeta=0.05, gamma=0.1, force=0.2):
-    """x'' + 2ζx' + x + γx³ = F cos τ (cubic restoring law through the generic periodic system)."""
-    return PeriodicSystem(M=[[1.0]], C=[[2 * zeta]], K=[[1.0]], W=[[1.0]],
-                          k=FourierSeries.from_harmonics(gamma), e=FourierSeries.zeros(1),
-                          b=FourierSeries.zeros(1), F=FourierSeries.from_harmonics(0.0, [force]),
-                          c_mesh=[0.0], nonlinearity="cubic")
+from test_harmonic_balance import _duffing_roots, duffing as _duffing  # the Duffing system and its analytic roots
 
 
 def _duffing_upper_fold(zeta, gamma, F):
     """Ω of the upper (jump-down) fold of the one-harmonic Duffing response
     a²[(1 − Ω² + ¾γa²)² + (2ζΩ)²] = F²: the largest Ω with three positive roots a², bisected to 1e-12."""
     def n_roots(om):
-        sig = 1 - om ** 2
-        r = np.roots([9 / 16 * gamma ** 2, 1.5 * gamma * sig, sig ** 2 + (2 * zeta * om) ** 2, -F ** 2])
-        return int(np.count_nonzero((np.abs(r.imag) < 1e-9 * np.abs(r)) & (r.real > 0)))
+        return len(_duffing_roots(om, zeta, gamma, F))
     a, b = 1.115, 1.5  # three solutions at 1.115 (inside the hysteresis band 1.110–1.119), one at 1.5
     assert n_roots(a) == 3 and n_roots(b) == 1
     while b - a > 1e-12:
