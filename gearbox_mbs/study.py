@@ -649,21 +649,12 @@ class StudyReport:
     def to_dict(self) -> dict:
         """The report as JSON-ready data; a number that is not available (NaN) becomes None (JSON null: JSON has
         no NaN, and strict parsers reject the token Python would print)."""
-        return _json_safe(dict(out=str(self.out_dir), settings=self.settings.describe(), cases=self.cases,
-                               table_csv=str(self.table_csv), table_md=str(self.table_md),
-                               metrics_csv=str(self.metrics_csv), figures=self.figures, wall_s=self.wall_s,
-                               table=[{k: v for k, v in r.items() if k != "nd"} for r in self.rows]))
+        from gearbox_mbs.io import finite_json
 
-
-def _json_safe(v):
-    """``v`` with every non-finite float (dicts and lists walked) replaced by None."""
-    if isinstance(v, float) and not math.isfinite(v):
-        return None
-    if isinstance(v, dict):
-        return {k: _json_safe(x) for k, x in v.items()}
-    if isinstance(v, (list, tuple)):
-        return [_json_safe(x) for x in v]
-    return v
+        return finite_json(dict(out=str(self.out_dir), settings=self.settings.describe(), cases=self.cases,
+                                table_csv=str(self.table_csv), table_md=str(self.table_md),
+                                metrics_csv=str(self.metrics_csv), figures=self.figures, wall_s=self.wall_s,
+                                table=[{k: v for k, v in r.items() if k != "nd"} for r in self.rows]))
 
 
 def run_study(cases="all", settings: StudySettings | None = None, out_dir="out/study", *, workers: int = 1,
