@@ -4,8 +4,6 @@ from __future__ import annotations
 
 import time
 
-_DEFAULT = {"speed": (4000.0, 20000.0), "power": (1500.0, 4000.0), "damping": (0.05, 0.20), "eps": (0.1, 0.5),
-            "backlash": (0.8, 1.5)}
 K_MAX = 16             # largest period detected; needs 2·K_MAX kept points
 KEEP_MAX = 4096        # Poincaré points per value: far more than a diagram shows
 STATES_MAX = 6_400_000  # kept states num·keep (8 coordinates each: ≈ 410 MB), the default 64 at the largest --num
@@ -17,7 +15,7 @@ _RANGES = {"speed": ("r/min", 0.0, 1e5, False), "power": ("kW", 0.0, 1e5, False)
 
 
 def add_arguments(parser) -> None:
-    parser.add_argument("--parameter", default="speed", choices=list(_DEFAULT),
+    parser.add_argument("--parameter", default="speed", choices=list(_RANGES),
                         help="swept parameter: speed [r/min], power [kW], damping, eps, backlash (b0/L)")
     parser.add_argument("--start", type=float, default=None, help="first value (parameter unit; default seed range)")
     parser.add_argument("--stop", type=float, default=None, help="last value (parameter unit)")
@@ -39,12 +37,11 @@ def add_arguments(parser) -> None:
 def run(args) -> int:
     import numpy as np
 
-    from gearbox_mbs.reduced.cell_mapping import bifurcation, plot_bifurcation
     from gearbox_mbs.errors import ParameterError, check_int, check_real
-    from gearbox_mbs.io import save_figure_atomic
+    from gearbox_mbs.io import check_output_paths, save_figure_atomic
+    from gearbox_mbs.reduced.cell_mapping import bifurcation, plot_bifurcation
     from gearbox_mbs.reduced.dynamics_classify import class_names, class_runs
-    from models.gearboxes.seed004_star import parameters
-    from gearbox_mbs.io import check_output_paths
+    from models.gearboxes.seed004_star import SWEEP_RANGES, parameters
     t0 = time.perf_counter()
     check_output_paths(**{"--out": args.out, "--plot": args.plot})
     params = parameters()
@@ -58,7 +55,8 @@ def run(args) -> int:
     unit, r_lo, r_hi, hi_open = _RANGES[args.parameter]
     if r_hi is None:        # backlash: the parameter set's largest b0 (1e-2 m) in units of its length scale
         r_hi = 1e-2 / params.length_scale
-    lo, hi = _DEFAULT[args.parameter]
+    scale = 1e3 if args.parameter == "power" else 1.0     # --start/--stop unit → the library's (kW → W)
+    lo, hi = (v / scale for v in SWEEP_RANGES[args.parameter])   # default: the seed's range
     ends = []
     for option, value, default in (("--start", args.start, lo), ("--stop", args.stop, hi)):
         if value is None:
@@ -70,7 +68,6 @@ def run(args) -> int:
         except ParameterError as err:   # one line that also says which parameter the range belongs to
             raise ParameterError(option, value, f"{err.valid} for --parameter {args.parameter}") from None
     vals = np.linspace(ends[0], ends[1], num)
-    scale = 1e3 if args.parameter == "power" else 1.0
     res = bifurcation(params, args.parameter, vals * scale, speed_rpm=speed_rpm, power=power_kw * 1e3,
                       n_periods=args.periods, n_keep=keep, n_steps=steps, k_max=K_MAX, backend=args.backend,
                       quiet=args.quiet or args.json)

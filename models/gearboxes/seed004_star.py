@@ -28,6 +28,11 @@ despite the seed's "satisfies the assembly conditions"; we keep equal spacing (t
 
 from gearbox_mbs.reduced.planetary import OperatingPoint, StarTrainParameters
 
+#: the seed's bifurcation ranges per swept parameter: speed [r/min], power [W], damping ratio [-], stiffness
+#: fluctuation ε [-], backlash b0/L [-] (read by models/studies/seed004_bifurcation.py and the bifurcation CLI)
+SWEEP_RANGES = {"speed": (4000.0, 20000.0), "power": (1.5e6, 4.0e6), "damping": (0.05, 0.20), "eps": (0.1, 0.5),
+                "backlash": (0.8, 1.5)}
+
 
 def parameters(**overrides) -> StarTrainParameters:
     """Seed 004 star train with our documented choices; keyword overrides replace fields (SI)."""

@@ -12,11 +12,11 @@ from gearbox_mbs.reduced import rk4_kernels as rk
 from gearbox_mbs.reduced.cell_mapping import bifurcation
 from gearbox_mbs.reduced.dynamics_classify import class_names, class_runs, detect_period
 from gearbox_mbs.reduced.planetary import build_model, dynamic_factors, modal_analysis
-from models.gearboxes.seed004_star import operating_point, parameters
+from models.gearboxes.seed004_star import SWEEP_RANGES, operating_point, parameters
 
 #: swept parameter → (values in its unit, unit) over the seed's ranges
-RANGES = {"speed": ((4000.0, 20000.0), "r/min"), "power": ((1.5e6, 4.0e6), "W"), "damping": ((0.05, 0.20), "-"),
-          "eps": ((0.1, 0.5), "-"), "backlash": ((0.8, 1.5), "-")}
+RANGES = {name: (SWEEP_RANGES[name], unit)
+          for name, unit in (("speed", "r/min"), ("power", "W"), ("damping", "-"), ("eps", "-"), ("backlash", "-"))}
 
 
 def sweep_summary(res) -> dict:
