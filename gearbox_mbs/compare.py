@@ -97,8 +97,9 @@ def match_peaks(sim_peaks: Sequence[sig.Peak], meas_peaks: Sequence[sig.Peak], *
     meas = list(meas_peaks)
     used_s, used_m = set(), set()
     out: list[LineMatch] = []
+    strongest_first = sorted(enumerate(sim), key=lambda ip: -ip[1].amplitude)
     if by_label:
-        for i, p in sorted(enumerate(sim), key=lambda ip: -ip[1].amplitude):
+        for i, p in strongest_first:
             if p.label is None or i in used_s:
                 continue
             cand = [j for j, q in enumerate(meas) if q.label == p.label and j not in used_m]
@@ -107,7 +108,7 @@ def match_peaks(sim_peaks: Sequence[sig.Peak], meas_peaks: Sequence[sig.Peak], *
                 used_s.add(i), used_m.add(j)
                 q = meas[j]
                 out.append(LineMatch(p.label, p.frequency_hz, p.amplitude, q.frequency_hz, q.amplitude, q.label))
-    for i, p in sorted(enumerate(sim), key=lambda ip: -ip[1].amplitude):
+    for i, p in strongest_first:
         if i in used_s:
             continue
         tol = float(tol_hz) if tol_hz is not None else max(rel_tol * p.frequency_hz, min_tol_hz)
