@@ -16,6 +16,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from gearbox_mbs.errors import check_int, check_real
+from gearbox_mbs.reduced.dynamics_classify import class_runs
 from gearbox_mbs.reduced.harmonic_balance import HarmonicBalance
 from gearbox_mbs.reduced.stability import FloquetAnalyzer, classify
 
@@ -114,8 +115,13 @@ class Branch:
         return float(self.omega[int(np.argmax(self.amplitude))])
 
 
+def _bordered(J, Rp, t):
+    """Keller's bordered matrix [[∂R/∂X, ∂R/∂p], [tᵀ]] of the tangent and the corrector."""
+    return np.vstack([np.hstack([J, Rp[:, None]]), t[None, :]])
+
+
 def _tangent(J, R_om, t_prev):
-    A = np.vstack([np.hstack([J, R_om[:, None]]), t_prev[None, :]])
+    A = _bordered(J, R_om, t_prev)
     rhs = np.zeros(A.shape[0])
     rhs[-1] = 1.0
     t = np.linalg.solve(A, rhs)
@@ -134,8 +140,7 @@ def _corrector(fun, yp, t, scale, tol, max_newton, g_tol, guard=False):
         g = t @ (yc - yp)
         if np.max(np.abs(R)) / scale < tol and abs(g) < g_tol:
             return True, yc, it, J, Rp
-        A = np.vstack([np.hstack([J, Rp[:, None]]), t[None, :]])
-        yc = yc + np.linalg.solve(A, -np.append(R, g))
+        yc = yc + np.linalg.solve(_bordered(J, Rp, t), -np.append(R, g))
         if guard and (not np.all(np.isfinite(yc)) or yc[-1] <= 0):
             break
     return False, yc, it, J, Rp
@@ -400,15 +405,4 @@ def multivalued_intervals(branch: Branch, stable_only: bool = False, grid: int =
         lo, hi = sorted((om[i], om[i + 1]))
         count += (g >= lo) & (g < hi)
     multi = count > 1
-    out = []
-    i = 0
-    while i < grid:
-        if multi[i]:
-            j = i
-            while j + 1 < grid and multi[j + 1]:
-                j += 1
-            out.append((float(g[i]), float(g[j])))
-            i = j + 1
-        else:
-            i += 1
-    return out
+    return [(float(g[i]), float(g[j])) for i, j in class_runs(multi) if multi[i]]
