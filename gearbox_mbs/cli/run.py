@@ -8,9 +8,7 @@ elements, validated against the seed's 100/106 in validation/core.md; 'full' = t
 
 from __future__ import annotations
 
-import importlib.util
-import sys
-from pathlib import Path
+from gearbox_mbs.models_path import load_script
 
 
 def add_arguments(parser) -> None:
@@ -29,20 +27,6 @@ def add_arguments(parser) -> None:
                              "validated against the seed's) | full (seed: 100/106 elements)")
     parser.add_argument("--quiet", action="store_true", help="no progress bar")
     parser.add_argument("--json", action="store_true", help="print one JSON object")
-
-
-def load_script(path: str):
-    """Import a scenario script by file path."""
-    p = Path(path)
-    if not p.is_file():
-        raise FileNotFoundError(2, "No such file", str(p))
-    root = Path(__file__).resolve().parents[2]
-    if str(root) not in sys.path:
-        sys.path.insert(0, str(root))
-    spec = importlib.util.spec_from_file_location(f"gearbox_mbs_scenario_{p.stem}", p)
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    return mod
 
 
 def _call(mod, name: str, level: str):
