@@ -39,7 +39,7 @@ def test_scripts_import_without_running(name):
 def _run(name, t_end, steady):
     pytest.importorskip("exudyn")
     from gearbox_mbs.simulation import Simulation
-    m = _mod(name) if name != "baseline" else importlib.import_module("models.scenarios.baseline")
+    m = _mod(name)
     res = Simulation(m.gearbox("test"), m.scenario("test").with_(t_end=t_end, steady_start=steady), quiet=True).run()
     assert res.ok, res.metadata.get("message")
     fs = 1.0 / (res.time[1] - res.time[0])
