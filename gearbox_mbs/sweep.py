@@ -321,16 +321,25 @@ def load_sweep(path: str | os.PathLike) -> Sweep:
     return sweep_from_dict(d, source=path)
 
 
-def _import_path(path: Path):
+def import_file_module(path: Path, name: str):
+    """Import the Python file ``path`` as module ``name`` once (kept in ``sys.modules``, so workers and repeated
+    calls reuse it; removed again when the file fails to execute)."""
     import importlib.util
-    name = f"_gearbox_sweep_{hashlib.sha1(str(path.resolve()).encode()).hexdigest()[:10]}"
     if name in sys.modules:
         return sys.modules[name]
     spec = importlib.util.spec_from_file_location(name, path)
     mod = importlib.util.module_from_spec(spec)
     sys.modules[name] = mod
-    spec.loader.exec_module(mod)
+    try:
+        spec.loader.exec_module(mod)
+    except BaseException:
+        del sys.modules[name]
+        raise
     return mod
+
+
+def _import_path(path: Path):
+    return import_file_module(path, f"_gearbox_sweep_{hashlib.sha1(str(path.resolve()).encode()).hexdigest()[:10]}")
 
 
 def resolve_runner(spec: str) -> Callable:

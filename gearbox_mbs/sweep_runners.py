@@ -13,11 +13,9 @@ A runner is ``f(params: dict, seed: int[, workdir=Path][, sweep_dir=Path]) -> di
 
 from __future__ import annotations
 
-import importlib.util
 import inspect
 import json
 import math
-import sys
 from pathlib import Path
 
 import numpy as np
@@ -228,18 +226,10 @@ def _resolve_scenario(scenario: str, sweep_dir: Path | None) -> Path:
 
 
 def _import_scenario(path: Path):
-    name = "_gearbox_scenario_" + "".join(ch if ch.isalnum() else "_" for ch in str(path.resolve()))[-80:]
-    if name in sys.modules:
-        return sys.modules[name]
-    spec = importlib.util.spec_from_file_location(name, path)
-    mod = importlib.util.module_from_spec(spec)
-    sys.modules[name] = mod
-    try:
-        spec.loader.exec_module(mod)
-    except BaseException:
-        del sys.modules[name]
-        raise
-    return mod
+    from gearbox_mbs.sweep import import_file_module
+
+    return import_file_module(path, "_gearbox_scenario_" + "".join(ch if ch.isalnum() else "_"
+                                                                    for ch in str(path.resolve()))[-80:])
 
 
 def _call(fn, overrides: dict, extra: dict):
