@@ -554,12 +554,13 @@ def run_sweep(sweep: Sweep, out_dir: str | os.PathLike | None = None, *, executo
     finally:
         bar.close()
     summary = write_summary(sweep, out, cases=cases, records=done)
+    rows = summary_rows(sweep, cases, done)
     if sweep.n_random:
-        save_csv_atomic(out / "distribution.csv", distribution_rows(sweep, summary_rows(sweep, cases, done)),
+        save_csv_atomic(out / "distribution.csv", distribution_rows(sweep, rows),
                         ["group", "metric", "n", "mean", "std", "min", "p05", "p50", "p95", "max"])
     if write_plots:
         try:
-            write_plot_files(sweep, out, summary_rows(sweep, cases, done))
+            write_plot_files(sweep, out, rows)
         except Exception as err:  # plots are a convenience; never lose the table for them
             sys.stderr.write(f"sweep {sweep.name}: plots not written: {type(err).__name__}: {err}\n")
     st = [done[c.id]["status"] for c in cases if c.id in done]
