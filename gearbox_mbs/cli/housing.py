@@ -35,10 +35,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def run(args) -> int:
     from gearbox_mbs.cli import emit_json
-    from gearbox_mbs.fem.housing import load_housing, summary
+    from gearbox_mbs.fem.housing import default_element, load_housing, summary
     from gearbox_mbs.fem.mesh import SEAT_NAMES
-
-    from gearbox_mbs.fem.housing import default_element
 
     element = args.element or default_element(args.mesh)        # what the gearbox model uses
     n_modes = check_int("modes", args.modes, 1, 500)
