@@ -29,6 +29,16 @@ def add_arguments(parser) -> None:
     parser.add_argument("--json", action="store_true", help="print one JSON object")
 
 
+def housing_element_option(args):
+    """``--housing-element`` of ``run`` / ``study`` (None: the level's default); an error with ``--housing rigid``,
+    where it would be ignored silently."""
+    element = getattr(args, "housing_element", None)
+    if args.housing == "rigid" and element is not None:
+        raise ValueError(f"--housing-element = {element!r} is invalid with --housing rigid (no housing "
+                         "finite elements): leave it out, or choose --housing coarse|full")
+    return element
+
+
 def _call(mod, name: str, level: str):
     obj = getattr(mod, name, None)
     if obj is None:
@@ -44,10 +54,7 @@ def run(args) -> int:
 
     if args.t_end is not None and not args.t_end > 0:
         raise ValueError(f"--t-end = {args.t_end!r} is invalid: must be > 0 s")
-    element = getattr(args, "housing_element", None)
-    if args.housing == "rigid" and element is not None:     # it would be ignored silently
-        raise ValueError(f"--housing-element = {element!r} is invalid with --housing rigid (no housing "
-                         "finite elements): leave it out, or choose --housing coarse|full")
+    element = housing_element_option(args)
     mod = load_script(args.scenario)
     sc = _call(mod, "scenario", args.level)
     gb = _call(mod, "gearbox", args.level)

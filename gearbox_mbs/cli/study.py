@@ -41,13 +41,11 @@ def add_arguments(parser) -> None:
 
 def run(args) -> int:
     from gearbox_mbs.cli import emit_json
+    from gearbox_mbs.cli.run import housing_element_option
     from gearbox_mbs.errors import ParameterError, check_int
     from gearbox_mbs.study import StudySettings, expand_cases, run_study
 
-    element = getattr(args, "housing_element", None)
-    if args.housing == "rigid" and element is not None:     # it would be ignored silently
-        raise ValueError(f"--housing-element = {element!r} is invalid with --housing rigid (no housing "
-                         "finite elements): leave it out, or choose --housing coarse|full")
+    element = housing_element_option(args)
     # the options by their option names before any case runs (run_study and StudySettings check the same
     # values again under their field names: out_dir, workers, cases)
     check_int("--workers", args.workers, 1, 64)
