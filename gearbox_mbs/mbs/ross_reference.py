@@ -40,9 +40,10 @@ import scipy.linalg as sla
 from gearbox_mbs.errors import ParameterError, check_real
 from gearbox_mbs.mbs.shaft import P_REF_Z, section_properties
 from gearbox_mbs.mbs.solve import simulation_settings
-from gearbox_mbs.mesh_force import TWO_PI, reference_map, tilt_spin
+from gearbox_mbs.mesh_force import reference_map, tilt_spin, wrap_angle
 from gearbox_mbs.params.gears import Material
 from gearbox_mbs.params.train import Shaft, ShaftSegment
+from gearbox_mbs.scenario import ramp
 
 
 class SpurMeshSpring:
@@ -105,8 +106,8 @@ class SpurMeshSpring:
         pn1, pn2, on1, on2 = self.nominal(t)
         phi1, g1, H1 = self._spin(0, q[3:7])
         phi2, g2, H2 = self._spin(1, q[10:14])
-        e1 = (phi1 - pn1 + math.pi) % TWO_PI - math.pi
-        e2 = (phi2 - pn2 + math.pi) % TWO_PI - math.pi
+        e1 = wrap_angle(phi1 - pn1)
+        e2 = wrap_angle(phi2 - pn2)
         rb1, rb2 = self.rb
         n = self.n
         d = n @ (q[0:3] - q[7:10]) + rb1 * e1 + rb2 * e2
@@ -495,16 +496,12 @@ def single_frequencies(shaft_params, n_modes: int = 24, speed_rpm: float = 0.0) 
     return dict(f_hz=f.tolist(), energy=_energy_w(Mw, V), n_dof=int(Mw.shape[0]))
 
 
-def _ramp(t, tr):
-    return 1.0 if t >= tr else 0.5 * (1.0 - math.cos(math.pi * max(t, 0.0) / tr))
-
-
 def torque_ripple(case):
     """``t [s] -> T`` [N·m]: T₀ r(t) sin(2π f_T t) on gear 1 (cosine ramp r over ``case.ramp_s``)."""
     w = 2 * math.pi * case.torque_frequency_hz
 
     def torque(t):
-        return case.torque_amplitude * _ramp(t, case.ramp_s) * math.sin(w * t)
+        return case.torque_amplitude * ramp(t, case.ramp_s) * math.sin(w * t)
     return torque
 
 
@@ -515,7 +512,7 @@ def rotating_force(case):
     tr = case.ramp_s
 
     def force(t):
-        r = _ramp(t, tr)
+        r = ramp(t, tr)
         ph = om * t + case.phase
         return amp * r * math.cos(ph), amp * r * math.sin(ph)
     return force
