@@ -724,7 +724,7 @@ def run_study(cases="all", settings: StudySettings | None = None, out_dir="out/s
 
 def _run_parallel(todo, settings: StudySettings, out: Path, workers: int, quiet: bool) -> dict:
     """Run ``todo`` on the sweep engine's local process pool (one case per task); records in OUT/sweep/."""
-    from gearbox_mbs.sweep import case_path, run_sweep, sweep_from_dict
+    from gearbox_mbs.sweep import case_path, load_records, run_sweep, sweep_from_dict
     sw = sweep_from_dict({"name": "study", "runner": "gearbox_mbs.study:sweep_case",
                           "base": {"level": settings.level, "housing": settings.housing, "t_end": settings.t_end,
                                    "steady_start": settings.steady_start, "out_dir": str(out.resolve()),
@@ -734,7 +734,6 @@ def _run_parallel(todo, settings: StudySettings, out: Path, workers: int, quiet:
     for c in sw.cases():   # a record without its results file (deleted): run it again
         case_path(out / "sweep", c.id).unlink(missing_ok=True)
     run_sweep(sw, out / "sweep", workers=min(workers, len(todo)), quiet=quiet, write_plots=False)
-    from gearbox_mbs.sweep import load_records
     recs = {r["varied"]["case"]: r for r in load_records(out / "sweep").values() if r["varied"].get("case") in todo}
     return {n: {"status": recs.get(n, {}).get("status", "missing"), "skipped": False,
                 "wall_s": recs.get(n, {}).get("wall_s", math.nan), "message": recs.get(n, {}).get("error", "")}
