@@ -8,6 +8,7 @@ import pytest
 
 from gearbox_mbs.fem import housing as fh
 from gearbox_mbs.signal import line_component
+from test_housing import _system
 
 
 @pytest.fixture(scope="module")
@@ -32,14 +33,6 @@ def full_fe(coarse, coarse_mesh):
     K, _ = stiffness_mass(coarse_mesh.points, coarse_mesh.tets)
     T, idx = fh.rbe2_transformation(coarse_mesh, centres=coarse.interface_centres)
     return (T.T @ K @ T).tocsc(), idx
-
-
-def _system(housing, **kw):
-    import exudyn as exu
-    from gearbox_mbs.mbs.housing import add_housing
-    sc = exu.SystemContainer()
-    mbs = sc.AddSystem()
-    return sc, mbs, add_housing(mbs, housing, **kw)
 
 
 def _settings():
