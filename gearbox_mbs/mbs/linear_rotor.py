@@ -20,15 +20,12 @@ independent numpy Newmark of :func:`gearbox_mbs.mbs.ross_reference.linear_time_r
 
 from __future__ import annotations
 
-import contextlib
-import io
-import time
 from dataclasses import dataclass, field
 
 import numpy as np
 
 from gearbox_mbs.errors import ParameterError, check_int, check_real
-from gearbox_mbs.mbs.solve import simulation_settings
+from gearbox_mbs.mbs.solve import run_dynamic, simulation_settings
 
 
 @dataclass
@@ -181,20 +178,8 @@ def integrate(system: LinearRotorSystem, dt: float, n_steps: int, method: str = 
     mbs.Assemble()
     s = simulation_settings(n_steps, dt, method=method, newton_rtol=newton_rtol, newton_atol=1e-14,
                             jacobian_every_step=False, threads=1)
-    status = "ok"
-    buf = io.StringIO()
-    w0 = time.perf_counter()
-    try:
-        with contextlib.redirect_stdout(buf):
-            ok = exu.SolveDynamic(mbs, s, solverType=exu.DynamicSolverType.GeneralizedAlpha, showHints=False,
-                                  showCausingItems=False)
-        if not ok:
-            status = "failed"
-    except Exception as err:  # solver failure
-        status = f"failed: {type(err).__name__}: {err}"
-    wall = time.perf_counter() - w0
+    run = run_dynamic(mbs, s)
     data = np.asarray(mbs.GetSensorStoredData(sensor))
-    newton = -1
-    with contextlib.suppress(Exception):
-        newton = int(mbs.sys["dynamicSolver"].it.newtonStepsCount)
+    status = "ok" if run["status"] == "ok" else f"failed: {run['message']}"
+    wall, newton = run["wall_s"], run["newton_iterations"]
     return dict(time=data[:, 0], w=data[:, 1:], wall_s=wall, newton_iterations=newton, status=status, n_dof=n)

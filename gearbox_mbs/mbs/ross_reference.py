@@ -39,7 +39,7 @@ import scipy.linalg as sla
 
 from gearbox_mbs.errors import ParameterError, check_real
 from gearbox_mbs.mbs.shaft import P_REF_Z, section_properties
-from gearbox_mbs.mbs.solve import simulation_settings
+from gearbox_mbs.mbs.solve import run_dynamic, simulation_settings
 from gearbox_mbs.mesh_force import reference_map, tilt_spin, wrap_angle
 from gearbox_mbs.params.gears import Material
 from gearbox_mbs.params.train import Shaft, ShaftSegment
@@ -567,16 +567,9 @@ def time_response(rotor, case, dt: float, stiffness=None, gears=None, method: st
     n_steps = int(round(t_end / dt))
     s = simulation_settings(n_steps, dt, method=method, newton_rtol=newton_rtol, newton_atol=1e-12,
                             jacobian_every_step=jacobian_every_step, spectral_radius=0.9, threads=1)
-    status = "ok"
-    w0 = time.perf_counter()
-    try:
-        ok = exu.SolveDynamic(mbs, s, solverType=exu.DynamicSolverType.GeneralizedAlpha, showHints=False,
-                              showCausingItems=False)
-        if not ok:
-            status = "failed"
-    except Exception as err:  # solver failure
-        status = f"failed: {type(err).__name__}: {err}"
-    wall = time.perf_counter() - w0
+    run = run_dynamic(mbs, s)
+    status = "ok" if run["status"] == "ok" else f"failed: {run['message']}"
+    wall = run["wall_s"]
     data = [(np.asarray(mbs.GetSensorStoredData(a)), np.asarray(mbs.GetSensorStoredData(b))) for a, b in sens]
     n = min(len(d[0]) for d in data)
     t = data[0][0][:n, 0]
@@ -589,11 +582,7 @@ def time_response(rotor, case, dt: float, stiffness=None, gears=None, method: st
         delta[m] = law.deflection(t[m], Q[m], Qt[m])
     ch = {"gear1.x": q1[:, 0], "gear1.y": q1[:, 1], "gear2.x": q2[:, 0], "gear2.y": q2[:, 1],
           "mesh_deflection": delta}
-    newton = -1
-    try:
-        newton = int(mbs.sys["dynamicSolver"].it.newtonStepsCount)
-    except Exception:
-        pass
+    newton = run["newton_iterations"]
     return _response(case, t, ch, wall_s=wall, build_s=build_s, steps=n_steps, status=status, dt=dt, method=method,
                      n_coordinates=7 * model.info["n_nodes"], n_elements=rotor.n_elements, newton_iterations=newton)
 

@@ -56,6 +56,40 @@ def simulation_settings(n_steps: int, dt: float, *, method: str = "generalized-a
     return s
 
 
+def run_dynamic(mbs, settings) -> dict:
+    """Run Exudyn's implicit dynamic solver (generalized-α / Newmark) on an assembled ``mbs`` with
+    ``settings`` (:func:`simulation_settings`), never raising on a solver failure.
+
+    Returns ``status`` 'ok' | 'failed', ``message`` (why it failed), ``wall_s`` / ``cpu_s`` of the solve [s],
+    ``newton_iterations`` and ``jacobians`` (totals; −1 if Exudyn does not report them) and
+    ``solver_output`` (Exudyn's console text, kept off stdout so that ``--json`` stays one object).
+    """
+    import exudyn as exu
+
+    status, message = "ok", ""
+    wall0 = time.perf_counter()
+    cpu0 = time.process_time()
+    buf = io.StringIO()
+    try:
+        with contextlib.redirect_stdout(buf):
+            ok = exu.SolveDynamic(mbs, settings, solverType=exu.DynamicSolverType.GeneralizedAlpha,
+                                  showHints=False, showCausingItems=False)
+        if not ok:
+            status, message = "failed", "Newton iteration did not converge"
+    except Exception as err:  # Exudyn raises on solver failure in some configurations
+        status, message = "failed", f"{type(err).__name__}: {err}"
+    wall = time.perf_counter() - wall0
+    cpu = time.process_time() - cpu0
+    newton_its, jacobians = -1, -1
+    try:
+        itd = mbs.sys["dynamicSolver"].it
+        newton_its, jacobians = int(itd.newtonStepsCount), int(itd.newtonJacobiCount)
+    except Exception:
+        pass
+    return dict(status=status, message=message, wall_s=wall, cpu_s=cpu, newton_iterations=newton_its,
+                jacobians=jacobians, solver_output=buf.getvalue().strip())
+
+
 def time_step(model, solver: SolverSettings) -> float:
     """Δt [s]: ``solver.dt`` or one mesh period / ``steps_per_mesh``; warns when < 40 steps per period."""
     fm = model.mesh_frequency
@@ -121,30 +155,13 @@ def integrate(model, solver: SolverSettings, t_end: float, quiet: bool = False) 
                             spectral_radius=solver.spectral_radius, adaptive_step=solver.adaptive_step,
                             threads=solver.threads)
 
-    status, message = "ok", ""
-    wall0 = time.perf_counter()
-    cpu0 = time.process_time()
-    buf = io.StringIO()
-    try:
-        with contextlib.redirect_stdout(buf):       # keep Exudyn's console banners off stdout (--json)
-            ok = exu.SolveDynamic(mbs, s, solverType=exu.DynamicSolverType.GeneralizedAlpha, showHints=False,
-                                  showCausingItems=False)
-        if not ok:
-            status, message = "failed", "Newton iteration did not converge"
-    except Exception as err:  # Exudyn raises on solver failure in some configurations
-        status, message = "failed", f"{type(err).__name__}: {err}"
-    solver_output = buf.getvalue().strip()
-    wall = time.perf_counter() - wall0
-    cpu = time.process_time() - cpu0
+    run = run_dynamic(mbs, s)
+    status, message, solver_output = run["status"], run["message"], run["solver_output"]
+    wall, cpu = run["wall_s"], run["cpu_s"]
     if bar is not None:
         bar.update(max(n_steps - state["last"], 0) if status == "ok" else 0)
         bar.close()
-    newton_its, jacobians = -1, -1
-    try:
-        itd = mbs.sys["dynamicSolver"].it
-        newton_its, jacobians = int(itd.newtonStepsCount), int(itd.newtonJacobiCount)
-    except Exception:
-        pass
+    newton_its, jacobians = run["newton_iterations"], run["jacobians"]
 
     data = {}
     for key, (sq, sqt) in node_sensors.items():
