@@ -536,14 +536,16 @@ def _gearbox_statics() -> Comparison:
     return _cmp([res.mean(f"mesh_force.pinion-gear.{h}") for h in "LR"], [f_ref, f_ref], ["half L", "half R"])
 
 
-def _rigid_limit() -> Comparison:
+def rigid_limit_runs():
+    """The rigid-limit pair of runs: the Exudyn seed 002 gearbox with very stiff, light shafts and very stiff
+    bearings, and the independent lumped torsional pair fed the same slice stiffness functions. Returns
+    (results, lumped reference dict, built model); used by the ``rigid-limit`` case and its test."""
     import dataclasses
 
     from gearbox_mbs.geometry.involute import pair_geometry
     from gearbox_mbs.models_path import import_models_module
     from gearbox_mbs.reduced.lumped_pair import LumpedPair
     from gearbox_mbs.scenario import Scenario, SolverSettings
-    from gearbox_mbs.signal import line_component
     from gearbox_mbs.simulation import Simulation
     seed = import_models_module("models.gearboxes.seed002_gearbox")
     # shafts 50× stiffer and 80× lighter (torsional modes far above the mesh), bearings 1000× stiffer
@@ -565,6 +567,12 @@ def _rigid_limit() -> Comparison:
                     laws[0].half_backlash, model.drive.k_p, model.drive.k_d,
                     lambda t: (*sc.drive_reference(t), 0.0), sc.load_torque)
     ref = lp.simulate(sc.t_end, 1e-4, rtol=1e-7, max_step=1e-3)
+    return res, ref, model
+
+
+def _rigid_limit() -> Comparison:
+    from gearbox_mbs.signal import line_component
+    res, ref, model = rigid_limit_runs()
     t0, fm = 0.06, model.mesh_frequency
     dte = 0.5 * (res["dte.pinion-gear.L"] + res["dte.pinion-gear.R"])
     force = res["mesh_force.pinion-gear.L"] + res["mesh_force.pinion-gear.R"]

@@ -1,35 +1,14 @@
 """Rigid limit: Exudyn gearbox with very stiff, light shafts and very stiff bearings vs the independent
 lumped torsional pair fed the same slice stiffness functions (DTE and mesh force at the GMF, 2 %)."""
 
-import dataclasses
-
 import pytest
 
-from gearbox_mbs.geometry.involute import pair_geometry
-from gearbox_mbs.reduced.lumped_pair import LumpedPair
-from gearbox_mbs.scenario import Scenario, SolverSettings
 from gearbox_mbs.signal import line_component
-from gearbox_mbs.simulation import Simulation
-from models.gearboxes import seed002_gearbox as seed
+from gearbox_mbs.validation_cases import rigid_limit_runs
 
 
 def test_rigid_limit_matches_lumped_pair():
-    # shafts 50× stiffer and 80× lighter (torsional modes far above the mesh), bearings 1000× stiffer
-    mat = dataclasses.replace(seed.STEEL, youngs_modulus=9.9e12, density=100.0)
-    gb = seed.gearbox(input_elements=6, output_elements=6, slices_per_half=4, friction=0.0, shaft_material=mat,
-                      bearing_scale=1000.0, shaft_damping_beta=0.0)
-    sc = Scenario(torque_ramp_s=0.03, t_end=0.1, solver=SolverSettings(jacobian_every_step=True, compiled=False))
-    sim = Simulation(gb, sc, quiet=True)
-    model = sim.build()
-    res = sim.run()
-    assert res.status == "ok"
-    g = pair_geometry(gb.gear_pair(gb.meshes[0]))
-    laws = [h.law for h in model.half_meshes]
-    lp = LumpedPair(model.info["J_polar"]["input"], model.info["J_polar"]["output"], g.rb1, g.rb2, g.beta_b, 25, 32,
-                    [(lambda p, L=L: L.stiffness(p)[0].sum()) for L in laws], [L.damping_ratio_coef for L in laws],
-                    laws[0].half_backlash, model.drive.k_p, model.drive.k_d,
-                    lambda t: (*sc.drive_reference(t), 0.0), sc.load_torque)
-    ref = lp.simulate(sc.t_end, 1e-4, rtol=1e-7, max_step=1e-3)
+    res, ref, model = rigid_limit_runs()      # the same pair of runs `gearbox-mbs validate --full` reports
     t0 = 0.06
     dte = 0.5 * (res["dte.pinion-gear.L"] + res["dte.pinion-gear.R"])
     F = res["mesh_force.pinion-gear.L"] + res["mesh_force.pinion-gear.R"]
