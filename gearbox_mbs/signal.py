@@ -31,7 +31,7 @@ __all__ = [
     "Spectrum", "Peak", "GearLine", "Waterfall",
     "steady_window", "amplitude_spectrum", "welch_psd", "find_peaks", "refine_peak", "refine_line_frequency",
     "gear_lines",
-    "label_frequency", "label_peaks", "phase_at", "cross_phase", "order_axis", "waterfall", "order_track",
+    "label_frequency", "label_peaks", "phase_at", "cross_phase", "line_component", "order_axis", "waterfall", "order_track",
     "spectrum_figure",
 ]
 

@@ -49,19 +49,13 @@ from gearbox_mbs.geometry.involute import (inv, pair_geometry, reference_diamete
                                            transverse_pressure_angle)
 from gearbox_mbs.geometry.iso6336 import iso6336_stiffness
 from gearbox_mbs.geometry.slices import HelixSlices
-from gearbox_mbs.params.gears import GearPair, HerringboneGear
+from gearbox_mbs.params.gears import GearPair, HerringboneGear, check_name
 
 __all__ = ["LumpedGear", "LumpedMesh", "PowerSplitModel", "Assembled", "LumpedResults", "StaticSolution", "assemble",
            "mesh_phases", "static_solution", "simulate", "natural_frequencies", "HALVES"]
 
 HALVES = ("L", "R")
 _SIDES = ("L", "R", "both")
-
-
-def _check_name(field_name: str, name) -> str:
-    if not isinstance(name, str) or not name or any(c in name for c in " ./"):
-        raise ParameterError(field_name, name, "must be a non-empty string without spaces, '.' or '/'")
-    return name
 
 
 @dataclass(frozen=True)
@@ -103,7 +97,7 @@ class LumpedGear:
     groove_stiffness: tuple[float, float, float] | None = None
 
     def __post_init__(self):
-        _check_name("name", self.name)
+        check_name("name", self.name)
         if not isinstance(self.gear, HerringboneGear):
             raise ParameterError("gear", type(self.gear).__name__, "must be a HerringboneGear")
         if len(self.position) != 2:
@@ -211,8 +205,8 @@ class LumpedMesh:
             raise ParameterError("pair", self.pair, "must be a herringbone GearPair")
         if self.pair.internal:
             raise ParameterError("pair.internal", True, "the power-split model takes external meshes only")
-        _check_name("driver", self.driver)
-        _check_name("driven", self.driven)
+        check_name("driver", self.driver)
+        check_name("driven", self.driven)
         if self.driver == self.driven:
             raise ParameterError("driven", self.driven, "must differ from the driver")
         check_real("stagger", self.stagger, -10.0, 10.0, unit="cycles")
