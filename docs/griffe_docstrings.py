@@ -10,7 +10,7 @@ it is):
   the colon is prose rather than a type (``float [Hz], optional``, ``ndarray``, ``'pinion' or 'gear'``,
   ``HarmonicBalance`` stay types), it is moved into the description.
 * a paragraph after the items of a Parameters section (after a blank line) is read as Notes.
-* Sphinx roles (``:class:`~gearbox_mbs.results.Results```), which Markdown shows as they are, become
+* Sphinx roles (``:class:`~gearbox_mbs.post.results.Results```), which Markdown shows as they are, become
   cross-references: a link where the target has a page, plain code otherwise (a type keeps the bare name).
 
 Loaded by mkdocstrings (``mkdocs.yml``: ``extensions: [docs/griffe_docstrings.py:UnitDocstrings]``, a path
@@ -105,7 +105,7 @@ def escape_adjacent_brackets(doc: str) -> str:
 
 
 def sphinx_roles_to_links(doc: str, module: str) -> str:
-    """``:class:`~gearbox_mbs.results.Results``` → an optional cross-reference (a link when the target is
+    """``:class:`~gearbox_mbs.post.results.Results``` → an optional cross-reference (a link when the target is
     documented on some page, plain code otherwise); names without the package prefix are taken relative to
     ``module``."""
 

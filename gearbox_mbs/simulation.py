@@ -14,9 +14,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from gearbox_mbs.errors import ParameterError, check_bool, check_choice, check_int, check_real
-from gearbox_mbs.params.train import GearTrain
-from gearbox_mbs.results import Results
-from gearbox_mbs.scenario import Scenario, SolverSettings
+from gearbox_mbs.inputs.train import GearTrain
+from gearbox_mbs.post.results import Results
+from gearbox_mbs.inputs.scenario import Scenario, SolverSettings
 
 HOUSINGS = ("rigid", "coarse", "full")
 #: 'linear': linear FE rotors about the nominal spin + nonlinear sliced meshes (one sparse superelement);
@@ -84,11 +84,11 @@ class Simulation:
 
     Parameters
     ----------
-    gearbox : :class:`~gearbox_mbs.params.train.GearTrain`
-    scenario : :class:`~gearbox_mbs.scenario.Scenario`
+    gearbox : :class:`~gearbox_mbs.inputs.train.GearTrain`
+    scenario : :class:`~gearbox_mbs.inputs.scenario.Scenario`
     housing : 'rigid' (bearings to ground), 'coarse' / 'full' (the reduced flexible housing of that mesh
         level, :func:`gearbox_mbs.fem.housing.load_housing`), or a reduced housing object
-    solver : :class:`~gearbox_mbs.scenario.SolverSettings` (default: the scenario's)
+    solver : :class:`~gearbox_mbs.inputs.scenario.SolverSettings` (default: the scenario's)
     output : :class:`OutputSettings`
     quiet : no progress bar
     t_end : override of the scenario's simulated time [s]
@@ -178,7 +178,7 @@ class Simulation:
         return self.model
 
     def run(self) -> Results:
-        """Integrate and return :class:`~gearbox_mbs.results.Results` (status 'failed' keeps partial data)."""
+        """Integrate and return :class:`~gearbox_mbs.post.results.Results` (status 'failed' keeps partial data)."""
         model = self.model or self.build()
         if self.formulation == "linear":
             from gearbox_mbs.mbs.linear_model import integrate_linear, linear_channels

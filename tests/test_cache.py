@@ -56,7 +56,7 @@ def test_a_damaged_entry_is_reported_in_one_line_and_rebuilt(tmp_path, capsys):
 
 
 def test_bundled_scenarios_load_by_name_and_the_study_cases_are_among_them():
-    from gearbox_mbs.study import CASES
+    from gearbox_mbs.workflows.study import CASES
     names = scenario_names()
     assert set(CASES.values()) <= set(names)
     mod = load_scenario("baseline")

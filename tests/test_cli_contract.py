@@ -9,7 +9,7 @@ import pytest
 
 from gearbox_mbs.cli import main
 from gearbox_mbs.errors import ParameterError
-from gearbox_mbs.params.gears import GearPair, HelicalGear, HerringboneGear, Material
+from gearbox_mbs.inputs.gears import GearPair, HelicalGear, HerringboneGear, Material
 
 GEOMETRY_KEYS = {"alpha_t_deg", "d1", "d2", "db1", "db2", "da1", "da2", "center_distance", "eps_alpha", "eps_beta",
                  "eps_gamma", "beta_b_deg"}
@@ -158,7 +158,7 @@ def test_spectrum_of_a_failed_run_says_so(tmp_path, capsys):
     import numpy as np
 
     from gearbox_mbs.cli import main
-    from gearbox_mbs.results import Results
+    from gearbox_mbs.post.results import Results
 
     t = np.arange(2000) / 1e4
     x = 1e3 * np.cos(2 * np.pi * 250 * t)
@@ -178,7 +178,7 @@ def test_compare_with_a_failed_run_says_so(tmp_path, capsys):
     import numpy as np
 
     from gearbox_mbs.cli import main
-    from gearbox_mbs.results import Results
+    from gearbox_mbs.post.results import Results
 
     t = np.arange(4000) / 1e4
     x = 1e3 * np.cos(2 * np.pi * 250 * t)

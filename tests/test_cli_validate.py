@@ -10,7 +10,7 @@ from pathlib import Path
 
 import pytest
 
-from gearbox_mbs import validation_cases as vc
+from gearbox_mbs.workflows import validation as vc
 from gearbox_mbs.cli import main
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -128,7 +128,7 @@ def test_case_that_raises_is_recorded_as_error_without_traceback(tmp_path, capsy
 
 
 def test_importing_the_registry_and_the_command_does_not_import_exudyn():
-    code = ("import sys, gearbox_mbs.validation_cases, gearbox_mbs.cli.validate; "
+    code = ("import sys, gearbox_mbs.workflows.validation, gearbox_mbs.cli.validate; "
             "print('exudyn' in sys.modules, 'numba' in sys.modules)")
     env = {**os.environ, "PYTHONPATH": str(ROOT)}
     res = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, check=True)

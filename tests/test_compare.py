@@ -7,10 +7,10 @@ import numpy as np
 import pytest
 
 from gearbox_mbs.cli import main
-from gearbox_mbs.compare import compare_signals, match_peaks
-from gearbox_mbs.field_data import MeasuredSignal
+from gearbox_mbs.post.compare import compare_signals, match_peaks
+from gearbox_mbs.post.field_data import MeasuredSignal
 from gearbox_mbs.io import save_npz_atomic
-from gearbox_mbs.signal import Peak
+from gearbox_mbs.post.signal import Peak
 
 FS = 5000.0
 T_END = 4.0          # [s] record; 0.5 s ramp then 3.5 s steady

@@ -1,5 +1,5 @@
 """Scenario scripts of the seed 002/003 error study (gearbox_mbs/catalog/scenarios/) on the Exudyn model, read with
-gearbox_mbs.signal: operating points, the eccentricity line, the crowning reduction under tilt."""
+gearbox_mbs.post.signal: operating points, the eccentricity line, the crowning reduction under tilt."""
 
 import importlib
 
@@ -7,7 +7,7 @@ import numpy as np
 
 import pytest
 
-from gearbox_mbs import signal as sig
+from gearbox_mbs.post import signal as sig
 
 SCRIPTS = ("tilt_0p03deg", "eccentricity_0p2mm", "crowning_tilt", "crowning_eccentricity", "field_226hz",
            "field_177hz", "tilt_sweep")
@@ -81,8 +81,8 @@ def test_crowning_lowers_the_mesh_force_at_the_mesh_frequency_under_tilt():
 
 def test_results_spectra_figure_labels_the_mesh_line():
     """The shared scenario figure reads GMF and shaft speeds from the metadata and labels the GMF line."""
-    from gearbox_mbs.plotting import results_spectra_figure
-    from gearbox_mbs.results import Results
+    from gearbox_mbs.post.plotting import results_spectra_figure
+    from gearbox_mbs.post.results import Results
 
     fs, gmf = 10000.0, 250.0
     t = np.arange(0, 1.0, 1 / fs)

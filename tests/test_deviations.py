@@ -7,7 +7,7 @@ import pytest
 
 from gearbox_mbs.geometry.deviations import HalfDeviation, half_normal_backlash, slice_gap
 from gearbox_mbs.geometry.slices import HelixSlices, herringbone_slices
-from gearbox_mbs.params.gears import GearPair, HelicalGear
+from gearbox_mbs.inputs.gears import GearPair, HelicalGear
 
 MN, BETA = 0.025, math.radians(26.0)
 UM = 1e-6
@@ -179,9 +179,9 @@ def test_back_flank_modifications_and_te(halves):
 
 
 def _element_geometry(sl, drive_sign, angle_c=0.7):
-    """The mesh element's own half-mesh geometry (gearbox_mbs.mesh_force) of ``sl`` with the gear axis at
+    """The mesh element's own half-mesh geometry (gearbox_mbs.contact.mesh_force) of ``sl`` with the gear axis at
     ``angle_c`` [rad] from the pinion axis: normals n, n_b and the rows, independent of deviations.py."""
-    from gearbox_mbs.mesh_force import half_mesh_geometry
+    from gearbox_mbs.contact.mesh_force import half_mesh_geometry
 
     geom = sl.geometry
     ec = np.array([math.cos(angle_c), math.sin(angle_c), 0.0])
@@ -263,7 +263,7 @@ def test_moving_the_gear_back_cancels_the_gap_on_both_flanks(pair, gear, drive_s
     element's rows sit at the pitch point while the gaps use the mid-path contact point, which leaves the
     uniform lever m (ω × Δr)·n of that offset (computed here from the geometry) and nothing else. 1e-17 m."""
     from gearbox_mbs.geometry.deviations import slice_gap_flanks
-    from gearbox_mbs.mesh_force import SlicedHalfMesh, TabulatedStiffness
+    from gearbox_mbs.contact.mesh_force import SlicedHalfMesh, TabulatedStiffness
 
     left, _ = herringbone_slices(pair, 7, shape="smooth", drive_sign=drive_sign)
     sl, half = left, "L"

@@ -39,7 +39,7 @@ SCRIPTS = {
                  "    return {}['no-such-key']\n"),                          # KeyError on line 5
     "noentry.py": "X = 1\n",
     "wrongtype.py": "def scenario(level):\n    return {'t_end': 1}\n\n\ndef gearbox(level):\n    return None\n",
-    "osc.toml": ('name = "osc"\nrunner = "gearbox_mbs.sweep_runners:oscillator_case"\n[base]\nf_n_hz = 10.0\n'
+    "osc.toml": ('name = "osc"\nrunner = "gearbox_mbs.workflows.sweep_runners:oscillator_case"\n[base]\nf_n_hz = 10.0\n'
                  '[grid]\nf_drive_hz = [5.0, 8.0]\n'),
     "unknown_base.toml": ('name = "u"\nscenario = "baseline"\n[base]\nlevel = "test"\ntilt_dge = 0.01\n'
                           '[grid]\nspeed_rpm = [600.0]\n'),
@@ -242,10 +242,10 @@ def _gearbox_and_scenario():
 
 
 def _api_cases():
-    from gearbox_mbs.results import Results
-    from gearbox_mbs.scenario import Scenario, SolverSettings
+    from gearbox_mbs.post.results import Results
+    from gearbox_mbs.inputs.scenario import Scenario, SolverSettings
     from gearbox_mbs.simulation import Simulation
-    from gearbox_mbs.study import StudySettings, run_study
+    from gearbox_mbs.workflows.study import StudySettings, run_study
     gb, sc = _gearbox_and_scenario()
     return [
         ("t_end", lambda: Simulation(gb, sc, t_end="1")),
@@ -282,7 +282,7 @@ def test_api_wrong_types_name_the_field_in_one_line(i, tmp_path, monkeypatch):
 
 
 def test_solver_settings_accept_numpy_bools():
-    from gearbox_mbs.scenario import SolverSettings
+    from gearbox_mbs.inputs.scenario import SolverSettings
     s = SolverSettings(modified_newton=np.False_)
     assert s.modified_newton is False
 
@@ -324,7 +324,7 @@ def test_read_only_output_folder_is_refused_before_the_run(inputs, capsys):
 def test_sweep_refuses_a_folder_holding_another_sweep(inputs, capsys):
     out = inputs / "other"
     out.mkdir()
-    (out / "sweep.json").write_text(json.dumps({"name": "tilt", "runner": "gearbox_mbs.sweep_runners:"
+    (out / "sweep.json").write_text(json.dumps({"name": "tilt", "runner": "gearbox_mbs.workflows.sweep_runners:"
                                                 "run_scenario_case", "scenario": "baseline"}))
     (out / "summary.csv").write_text("case_id,status\nabc,ok\n")
     before = _snapshot(out)
@@ -373,7 +373,7 @@ def _strict(text):
 
 @pytest.mark.slow
 def test_sweep_json_stdout_is_one_object_when_cases_fail(inputs, capsys):
-    (inputs / "f.toml").write_text('name = "f"\nrunner = "gearbox_mbs.sweep_runners:oscillator_case"\n'
+    (inputs / "f.toml").write_text('name = "f"\nrunner = "gearbox_mbs.workflows.sweep_runners:oscillator_case"\n'
                                    '[list]\nf_n_hz = [10.0, -1.0]\nf_drive_hz = [5.0, 5.0]\n')
     assert main(["sweep", "f.toml", "--workers", "1", "--json", "--no-plots", "--out", "o"]) == 1
     cap = capsys.readouterr()
@@ -383,7 +383,7 @@ def test_sweep_json_stdout_is_one_object_when_cases_fail(inputs, capsys):
 
 
 def test_nan_and_inf_metrics_fail_the_case_and_records_are_strict_json(tmp_path):
-    from gearbox_mbs import sweep as sw
+    from gearbox_mbs.workflows import sweep as sw
     from gearbox_mbs.io import save_json_atomic
     for bad in (float("nan"), float("inf"), np.float64("-inf")):
         with pytest.raises(ValueError, match="is not a finite number"):
@@ -394,7 +394,7 @@ def test_nan_and_inf_metrics_fail_the_case_and_records_are_strict_json(tmp_path)
 
 
 def test_results_metadata_is_strict_json(tmp_path):
-    from gearbox_mbs.results import Results
+    from gearbox_mbs.post.results import Results
     p = Results(time=np.arange(3.0), channels={"speed.input": np.ones(3)},
                 metadata={"housing_f1_hz": float("nan")}).save(tmp_path / "r.npz")
     with np.load(p) as f:
@@ -417,7 +417,7 @@ def test_run_estimate_says_steps_memory_and_time_and_force_lifts_the_limit(monke
 
 
 def test_spectrum_of_a_failed_run_says_so():
-    from gearbox_mbs.results import Results
+    from gearbox_mbs.post.results import Results
     t = np.arange(2000) / 1000.0
     r = Results(time=t, channels={"speed.input": np.sin(2 * np.pi * 50 * t)}, status="failed",
                 metadata={"message": "Newton iteration did not converge"})
@@ -532,8 +532,8 @@ def test_damaged_basin_checkpoint_restarts_with_a_notice(inputs, capsys):
 
 
 def test_study_reruns_a_truncated_results_file(tmp_path, capsys, monkeypatch):
-    from gearbox_mbs import study
-    from gearbox_mbs.study import StudySettings
+    from gearbox_mbs.workflows import study
+    from gearbox_mbs.workflows.study import StudySettings
     monkeypatch.chdir(tmp_path)
     (tmp_path / "perfect.npz").write_bytes(b"PK\x03\x04 cut short")
     assert study.finished(tmp_path / "perfect.npz", StudySettings(level="test", housing="rigid")) is False
@@ -565,7 +565,7 @@ def _no_partial_files(folder: Path):
 
 @pytest.mark.slow
 def test_sigint_during_run_writes_the_computed_part_marked_interrupted(tmp_path):
-    from gearbox_mbs.results import Results
+    from gearbox_mbs.post.results import Results
     env = {"GEARBOX_MBS_CACHE_DIR": str(tmp_path / "cache")}
     args = ["run", "baseline", "--level", "test", "--housing", "rigid", "--t-end", "0.6"]
     p = _start([*args, "--out", "int.npz"], tmp_path, env)
@@ -612,7 +612,7 @@ def test_sigkill_during_run_leaves_no_file(tmp_path):
 @pytest.mark.parametrize("sig", [signal.SIGKILL, signal.SIGINT])
 def test_killed_sweep_resumes_to_the_uninterrupted_table(tmp_path, sig):
     (tmp_path / "s.toml").write_text(
-        'name = "k"\nrunner = "gearbox_mbs.sweep_runners:oscillator_case"\n[base]\nf_n_hz = 2.0\nzeta = 0.01\n'
+        'name = "k"\nrunner = "gearbox_mbs.workflows.sweep_runners:oscillator_case"\n[base]\nf_n_hz = 2.0\nzeta = 0.01\n'
         'steps_per_period = 2048\n[grid]\nf_drive_hz = [1.0, 1.5, 2.5, 3.0, 3.5, 4.0]\n')
     args = ["sweep", "s.toml", "--workers", "1", "--no-plots", "--quiet"]
     p = _start([*args, "--out", "cut"], tmp_path)

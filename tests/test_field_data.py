@@ -4,7 +4,7 @@ clear ValueError naming the file and the valid options."""
 import numpy as np
 import pytest
 
-from gearbox_mbs.field_data import MeasuredSignal, read_signal
+from gearbox_mbs.post.field_data import MeasuredSignal, read_signal
 from gearbox_mbs.io import save_npz_atomic
 
 FS = 2000.0
@@ -298,7 +298,7 @@ def test_wav_library_warning_becomes_a_notice(tmp_path):
 
 def test_uff_quantity_from_the_data_type_and_several_channels_at_once(tmp_path):
     pyuff = pytest.importorskip("pyuff")
-    from gearbox_mbs.field_data import read_signals
+    from gearbox_mbs.post.field_data import read_signals
     p = tmp_path / "q.uff"
     u = pyuff.UFF(str(p))
     u.write_sets([pyuff.prepare_58(
@@ -313,7 +313,7 @@ def test_uff_quantity_from_the_data_type_and_several_channels_at_once(tmp_path):
 
 def test_tdms_same_channel_name_in_two_groups(tmp_path):
     nptdms = pytest.importorskip("nptdms")
-    from gearbox_mbs.field_data import channel_names
+    from gearbox_mbs.post.field_data import channel_names
     p = tmp_path / "g.tdms"
     with nptdms.TdmsWriter(str(p)) as w:
         w.write_segment([
@@ -327,7 +327,7 @@ def test_tdms_same_channel_name_in_two_groups(tmp_path):
 
 
 def test_units_and_quantities():
-    from gearbox_mbs.field_data import to_si, unit_quantity
+    from gearbox_mbs.post.field_data import to_si, unit_quantity
     assert unit_quantity("mm/s²") == ("acceleration", 1e-3, "m/s^2")
     assert unit_quantity("m/s2")[0] == "acceleration" and unit_quantity("g")[1] == 9.80665
     assert unit_quantity("N")[0] == "force" and unit_quantity("kN")[1] == 1e3

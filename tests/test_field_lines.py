@@ -1,13 +1,13 @@
 """Speed from the data and the gear-line table on synthetic field recordings with known truth: a rig whose
 running speed is off its nominal one (0.01–1 %), noise, sidebands, amplitude and frequency modulation, a slow
-drift within the record (gearbox_mbs.signal.estimate_speed / fit_gear_lines). References are the synthetic
+drift within the record (gearbox_mbs.post.signal.estimate_speed / fit_gear_lines). References are the synthetic
 speeds and amplitudes, and Bessel functions for frequency modulation (independent of the code)."""
 
 import numpy as np
 import pytest
 import scipy.special
 
-from gearbox_mbs import signal as sig
+from gearbox_mbs.post import signal as sig
 
 FS = 25600.0          # [Hz] a common DAQ rate
 Z = 23                # pinion teeth

@@ -153,7 +153,7 @@ def test_only_the_outer_skin_of_a_hollow_box_radiates():
 def test_harmonic_lines_match_the_time_domain_linear_formulation():
     """Against the time-domain linear formulation (Exudyn, trapezoidal rule) in steady state at three speeds,
     no contact lost: an independent method (time stepping through the sliced mesh laws)."""
-    from gearbox_mbs.signal import fit_gear_lines
+    from gearbox_mbs.post.signal import fit_gear_lines
     from gearbox_mbs.simulation import Simulation
 
     gb, sc0 = baseline.gearbox("test"), baseline.scenario("test")

@@ -7,7 +7,7 @@ import pytest
 
 from gearbox_mbs.geometry.involute import (base_helix_angle, frequencies, inv, inv_inverse, mesh_frame, pair_geometry,
                                            static_forces, tooth_normal, transverse_pressure_angle)
-from gearbox_mbs.params.gears import GearPair, HelicalGear, HerringboneGear
+from gearbox_mbs.inputs.gears import GearPair, HelicalGear, HerringboneGear
 
 deg = math.radians
 

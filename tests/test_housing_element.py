@@ -25,7 +25,7 @@ def test_prediction_default_is_tet10_and_explicit_choice_is_kept():
     """No reduction and no run here: which element each entry point asks `load_housing` for."""
     from gearbox_mbs.cli import run as cli_run, study as cli_study
     from gearbox_mbs.simulation import Simulation
-    from gearbox_mbs.study import StudySettings
+    from gearbox_mbs.workflows.study import StudySettings
 
     gb, sc = _test_gearbox()
     for level in fh.LEVELS:

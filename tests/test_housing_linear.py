@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from gearbox_mbs.fem import housing as fh
-from gearbox_mbs.signal import line_component
+from gearbox_mbs.post.signal import line_component
 from helpers import housing_system as _system
 
 

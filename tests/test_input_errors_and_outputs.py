@@ -11,7 +11,7 @@ import pytest
 from gearbox_mbs.cli import main
 from gearbox_mbs.errors import ParameterError
 from gearbox_mbs.geometry.deviations import HalfDeviation
-from gearbox_mbs.scenario import Scenario
+from gearbox_mbs.inputs.scenario import Scenario
 
 DEV = HalfDeviation(gear="pinion", half="L", crowning=10e-6)
 
@@ -199,7 +199,7 @@ def test_modes_vtu_keeps_the_analytic_frequencies_as_field_data(tmp_path):
 # --- Peak.as_dict --------------------------------------------------------------------------------------
 
 def test_peak_as_dict_is_json_and_carries_the_line():
-    from gearbox_mbs import signal as sig
+    from gearbox_mbs.post import signal as sig
     t = np.arange(4000) / FS
     x = 0.8 * np.cos(2 * np.pi * 125.0 * t + 0.3)       # on a bin (Δf = 0.25 Hz)
     peaks = sig.find_peaks(sig.amplitude_spectrum(x, FS, "hann"), n_peaks=1)
@@ -215,7 +215,7 @@ def test_peak_as_dict_is_json_and_carries_the_line():
 # --- steady window (shared by spectrum, compare, study, plotting) --------------------------------------
 
 def test_steady_window_start_must_lie_in_the_record():
-    from gearbox_mbs import signal as sig
+    from gearbox_mbs.post import signal as sig
     x = np.arange(1000.0)                                 # 1 s at 1 kHz: samples at t0 + n/fs
     with pytest.raises(ParameterError, match=r"^t_start_s = -1.0 is invalid: must be in \[0, 0.999\] s$"):
         sig.steady_window(x, FS, -1.0)
@@ -235,7 +235,7 @@ def test_steady_window_start_must_lie_in_the_record():
 def test_study_report_json_has_null_not_nan_for_missing_numbers(tmp_path):
     # `study --json` printed the Python token NaN for every number not available (a case not run, no housing):
     # not JSON, strict parsers (JavaScript, jq) reject it; the JSON contract's "not available" is null
-    from gearbox_mbs.study import StudyReport, StudySettings, comparison_rows
+    from gearbox_mbs.workflows.study import StudyReport, StudySettings, comparison_rows
     s = StudySettings(level="test", housing="rigid")
     rows = comparison_rows({}, s)                       # no case run: every "ours" is NaN
     assert rows and all(math.isnan(r["ours"]) for r in rows)

@@ -5,7 +5,7 @@ import math
 import pytest
 
 from gearbox_mbs.geometry.iso6336 import basic_rack_factor, iso6336_stiffness, q_prime
-from gearbox_mbs.params.gears import ISO53_RACKS, GearPair, HelicalGear, HerringboneGear
+from gearbox_mbs.inputs.gears import ISO53_RACKS, GearPair, HelicalGear, HerringboneGear
 
 
 def iso_tr_6336_30_example1():

@@ -9,7 +9,7 @@ from gearbox_mbs.geometry.deviations import HalfDeviation
 from gearbox_mbs.geometry.load_distribution import (cycle_load_distribution, pair_load_distribution,
                                                      static_load_distribution)
 from gearbox_mbs.geometry.slices import HelixSlices, herringbone_slices
-from gearbox_mbs.params.gears import GearPair, HelicalGear
+from gearbox_mbs.inputs.gears import GearPair, HelicalGear
 
 MN, BETA = 0.025, math.radians(26.0)
 T1 = 560e3 * 25 / 32  # seed 002/003: 560 kN·m on the output shaft → pinion torque [N·m]

@@ -21,7 +21,7 @@ from gearbox_mbs.geometry.loaded_contact import k_h_alpha, loaded_contact
 from gearbox_mbs.geometry.slices import HelixSlices, herringbone_slices
 from gearbox_mbs.geometry.tooth_modifications import (FlankModification, iso1328_pitch_deviations,
                                                       symmetric_modifications)
-from gearbox_mbs.params.gears import GearPair, HelicalGear
+from gearbox_mbs.inputs.gears import GearPair, HelicalGear
 
 T1 = 560e3 * 25 / 32   # seed 002/003 pinion torque [N·m]
 

@@ -9,9 +9,9 @@ import pytest
 
 from gearbox_mbs.geometry.involute import pair_geometry
 from helpers import BEARINGS, mean_mesh_and_bearing_forces
-from gearbox_mbs.params.train import Shaft, ShaftSegment
-from gearbox_mbs.results import Results
-from gearbox_mbs.scenario import Scenario, SolverSettings
+from gearbox_mbs.inputs.train import Shaft, ShaftSegment
+from gearbox_mbs.post.results import Results
+from gearbox_mbs.inputs.scenario import Scenario, SolverSettings
 from gearbox_mbs.simulation import Simulation
 from gearbox_mbs.catalog.gearboxes import seed002_gearbox as seed
 
@@ -169,8 +169,8 @@ def test_newmark_agrees_with_generalized_alpha(static_run):
 
 
 def test_single_helical_pair_thrust_goes_to_the_fixed_bearings():
-    from gearbox_mbs.params.gears import HelicalGear
-    from gearbox_mbs.params.train import GearOnShaft
+    from gearbox_mbs.inputs.gears import HelicalGear
+    from gearbox_mbs.inputs.train import GearOnShaft
 
     gb = seed.gearbox(6, 6, 4, friction=0.0, stiffness_shape="mean")
     kw = dict(normal_module=0.025, helix_angle=math.radians(26), face_width=0.3, material=seed.STEEL)

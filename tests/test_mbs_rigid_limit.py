@@ -3,8 +3,8 @@ lumped torsional pair fed the same slice stiffness functions (DTE and mesh force
 
 import pytest
 
-from gearbox_mbs.signal import line_component
-from gearbox_mbs.validation_cases import rigid_limit_runs
+from gearbox_mbs.post.signal import line_component
+from gearbox_mbs.workflows.validation import rigid_limit_runs
 
 
 def test_rigid_limit_matches_lumped_pair():

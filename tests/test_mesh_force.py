@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from gearbox_mbs.mesh_force import (SlicedHalfMesh, half_mesh_geometry, quat_right_matrix,
+from gearbox_mbs.contact.mesh_force import (SlicedHalfMesh, half_mesh_geometry, quat_right_matrix,
                                     reference_map, tilt_spin)
 
 # seed-002 like pair (z 25/32, mn 25 mm, β 26°, αn 20°), standard involute relations written out here
@@ -234,7 +234,7 @@ def test_fast_path_equals_reference_path(e1):
 @pytest.mark.slow        # the first run compiles the numba kernel (≈ 15 s CPU)
 @pytest.mark.parametrize("e1", [3e-5, -2e-3])
 def test_compiled_kernel_equals_numpy_path(e1):
-    from gearbox_mbs.mesh_force import TabulatedStiffness
+    from gearbox_mbs.contact.mesh_force import TabulatedStiffness
 
     tab = TabulatedStiffness.from_function(lambda ph: np.array([k_var(p * 2 * np.pi / Z1)[0] for p in ph]), S,
                                            Z1 / (2 * np.pi))

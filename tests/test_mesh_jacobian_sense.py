@@ -16,7 +16,7 @@ from gearbox_mbs.geometry.deviations import HalfDeviation, half_normal_backlash,
 from gearbox_mbs.geometry.involute import pair_geometry
 from gearbox_mbs.geometry.iso6336 import iso6336_stiffness
 from gearbox_mbs.geometry.slices import HelixSlices, normal_sign
-from gearbox_mbs.mesh_force import SlicedHalfMesh, TabulatedStiffness, half_mesh_geometry
+from gearbox_mbs.contact.mesh_force import SlicedHalfMesh, TabulatedStiffness, half_mesh_geometry
 # the builder's shaft-node reference orientation (local x → global z) and node coordinates [u, Δp] for
 # R = R_tilt R_z(spin) R_ref, and the central-difference Jacobians, shared with the force-law tests
 from test_mesh_force import P_REF, fd_jacobians

@@ -1,11 +1,11 @@
-"""The order domain on synthetic run-ups with known orders and amplitudes (gearbox_mbs.signal): angular
+"""The order domain on synthetic run-ups with known orders and amplitudes (gearbox_mbs.post.signal): angular
 resampling from a speed channel or a tacho, order spectrum, time-synchronous average, the condition indicators
 FM0, FM4, NA4, SER against their closed forms, and the envelope spectrum of an amplitude modulation."""
 
 import numpy as np
 import pytest
 
-from gearbox_mbs import signal as sig
+from gearbox_mbs.post import signal as sig
 from gearbox_mbs.errors import ParameterError
 
 FS = 20000.0

@@ -37,7 +37,7 @@ def _static_force(pair: str) -> float:
 
 
 def test_results_file_has_every_contract_channel(run, tmp_path):
-    from gearbox_mbs.results import Results
+    from gearbox_mbs.post.results import Results
 
     back = Results.load(run.save(tmp_path / "ps.npz"))
     need = []
@@ -55,7 +55,7 @@ def test_results_file_has_every_contract_channel(run, tmp_path):
 
 
 def test_mesh_frequency_is_1600_hz_in_the_exudyn_mesh_force(run):
-    from gearbox_mbs.signal import amplitude_spectrum, find_peaks
+    from gearbox_mbs.post.signal import amplitude_spectrum, find_peaks
 
     assert run.metadata["mesh_frequency_hz"] == pytest.approx(32 * 3000 / 60, rel=1e-12)
     sel = run.window()
@@ -141,7 +141,7 @@ def test_rigid_shaft_limit_agrees_with_the_lumped_model():
 @pytest.mark.slow
 def test_exudyn_stage_means_match_the_lumped_statics():
     from gearbox_mbs.reduced.power_split import static_solution
-    from gearbox_mbs.scenario import Scenario, SolverSettings
+    from gearbox_mbs.inputs.scenario import Scenario, SolverSettings
     from gearbox_mbs.simulation import Simulation
     from validation.seed001_power_split_crosscheck import T_LOAD, exudyn_subtrain, lumped_subtrain
 

@@ -3,7 +3,7 @@
 import pytest
 
 from gearbox_mbs.reduced.power_split import simulate
-from gearbox_mbs.signal import amplitude_spectrum
+from gearbox_mbs.post.signal import amplitude_spectrum
 from gearbox_mbs.catalog.gearboxes import seed001_power_split as seed
 from models.studies import power_split_study as study
 

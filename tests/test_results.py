@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from gearbox_mbs.errors import ParameterError
-from gearbox_mbs.results import Results
+from gearbox_mbs.post.results import Results
 
 GMF = 250.0                 # 25 teeth at 600 r/min [Hz]
 F2 = 600 / 60 * 25 / 32     # output shaft [Hz]

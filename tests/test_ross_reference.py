@@ -10,11 +10,11 @@ import pytest
 from gearbox_mbs.catalog.gearboxes import ross_reference_rotor as R
 from gearbox_mbs.errors import ParameterError
 from gearbox_mbs.fem.shaft_fe import PHI, UX
-from gearbox_mbs.mbs import ross_reference as X
+from gearbox_mbs.workflows import ross_reference as X
 from gearbox_mbs.mbs.modal import timoshenko_pinned
 from gearbox_mbs.mbs.shaft import section_properties
-from gearbox_mbs.params.gears import HelicalGear, HerringboneGear
-from gearbox_mbs.params.train import GearOnShaft, Mesh
+from gearbox_mbs.inputs.gears import HelicalGear, HerringboneGear
+from gearbox_mbs.inputs.train import GearOnShaft, Mesh
 
 
 def _timoshenko_spinning_pinned(sp, n: int, omega: float) -> tuple[float, float]:
@@ -201,7 +201,7 @@ def test_gear_body_and_linear_mesh_parameters_are_validated():
 
 def test_nonlinear_builder_refuses_the_linear_mesh_law():
     from gearbox_mbs.mbs.builder import build_model
-    from gearbox_mbs.scenario import Scenario
+    from gearbox_mbs.inputs.scenario import Scenario
 
     with pytest.raises(ParameterError, match="linear formulation only"):
         build_model(R.geared_train(R.geared_rotor(4)), Scenario(speed_rpm=1000.0, torque=0.0))

@@ -27,7 +27,7 @@ def _exudyn_linearised_element(length):
 
     import gearbox_mbs.mbs  # noqa: F401  (Exudyn's fast build, as the package uses it)
     from gearbox_mbs.mbs.shaft import P_REF_Z
-    from gearbox_mbs.mesh_force import reference_map, tilt_spin
+    from gearbox_mbs.contact.mesh_force import reference_map, tilt_spin
 
     SC = exu.SystemContainer()
     mbs = SC.AddSystem()

@@ -1,9 +1,9 @@
-"""Spectral analysis on synthetic signals with known lines, amplitudes and phases (gearbox_mbs.signal)."""
+"""Spectral analysis on synthetic signals with known lines, amplitudes and phases (gearbox_mbs.post.signal)."""
 
 import numpy as np
 import pytest
 
-from gearbox_mbs import signal as sig
+from gearbox_mbs.post import signal as sig
 from gearbox_mbs.errors import ParameterError
 
 FS = 5000.0          # [Hz] sampling rate

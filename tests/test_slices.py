@@ -8,7 +8,7 @@ import pytest
 from gearbox_mbs.geometry.involute import mesh_frame, pair_geometry, tooth_normal
 from gearbox_mbs.geometry.iso6336 import iso6336_stiffness
 from gearbox_mbs.geometry.slices import HelixSlices, herringbone_slices
-from gearbox_mbs.params.gears import GearPair, HelicalGear, HerringboneGear
+from gearbox_mbs.inputs.gears import GearPair, HelicalGear, HerringboneGear
 
 MN, BETA = 0.025, math.radians(26.0)
 

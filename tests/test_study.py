@@ -1,4 +1,4 @@
-"""The seed 002/003 error-scenario study (gearbox_mbs.study, `gearbox-mbs study`): invariants of its cases,
+"""The seed 002/003 error-scenario study (gearbox_mbs.workflows.study, `gearbox-mbs study`): invariants of its cases,
 the shape of its table, resume, and one deviation definition for scenario scripts and sweeps.
 
 The other two invariants of issue 5 run slow and live in tests/test_compare_scenarios.py (not duplicated here):
@@ -12,8 +12,8 @@ import math
 
 import pytest
 
-from gearbox_mbs import study
-from gearbox_mbs.study import StudySettings
+from gearbox_mbs.workflows import study
+from gearbox_mbs.workflows.study import StudySettings
 
 # a tiny run: test model (8/8 shaft elements, 6 slices), rigid housing, 0.03 s load ramp, 0.06 s steady window
 SMALL = StudySettings(level="test", housing="rigid", t_end=0.12, steady_start=0.06)
@@ -29,7 +29,7 @@ def small_study(tmp_path_factory):
 
 
 def _metrics(out, name="perfect"):
-    from gearbox_mbs.results import Results
+    from gearbox_mbs.post.results import Results
     return study.case_metrics(Results.load(out / f"{name}.npz"))
 
 
@@ -163,8 +163,8 @@ def test_sweep_adapter_builds_the_scenario_scripts_deviations(script, params):
     # adapter's _run_standard builds them and as the shipped sweep files spell them out
     import importlib
 
-    from gearbox_mbs.sweep import load_sweep
-    from gearbox_mbs.sweep_runners import standard_deviations
+    from gearbox_mbs.workflows.sweep import load_sweep
+    from gearbox_mbs.workflows.sweep_runners import standard_deviations
     mod = importlib.import_module(f"gearbox_mbs.catalog.scenarios.{script}")
     want = set(mod.scenario("test").deviations["pinion-gear"])
     assert set(standard_deviations(dict(params), defaults=study.SEED_DEVIATIONS)) == want

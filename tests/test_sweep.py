@@ -1,6 +1,6 @@
 """Sweeps: stable ids, seeded draws, resumable and fault-tolerant execution on a process pool and on Dask.
 
-All runs use the loopback runner ``gearbox_mbs.sweep_runners:oscillator_case`` (a damped oscillator with a
+All runs use the loopback runner ``gearbox_mbs.workflows.sweep_runners:oscillator_case`` (a damped oscillator with a
 closed-form steady amplitude), or :func:`faulty_case` below, which wraps it with injected faults.
 """
 
@@ -18,8 +18,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from gearbox_mbs import sweep as sw
-from gearbox_mbs.sweep_runners import amplitude_at, oscillator_case, results_metrics
+from gearbox_mbs.workflows import sweep as sw
+from gearbox_mbs.workflows.sweep_runners import amplitude_at, oscillator_case, results_metrics
 
 FAULTY = "tests.test_sweep:faulty_case"
 ROOT = Path(__file__).resolve().parents[1]
@@ -39,7 +39,7 @@ def faulty_case(params, seed):
     return oscillator_case({k: v for k, v in params.items() if k not in ("fault", "marker")}, seed)
 
 
-def small_sweep(runner="gearbox_mbs.sweep_runners:oscillator_case", lists=None, n=2, **base) -> sw.Sweep:
+def small_sweep(runner="gearbox_mbs.workflows.sweep_runners:oscillator_case", lists=None, n=2, **base) -> sw.Sweep:
     """Six cases: 3 drive frequencies × 2 random damping draws, measurement noise from the case seed."""
     return sw.sweep_from_dict({
         "name": "small", "runner": runner, "seed": 7,
@@ -325,7 +325,7 @@ def test_failing_and_crashing_cases_are_recorded_and_the_rest_finish(tmp_path):
 def test_cli_json_and_errors(tmp_path, capsys):
     from gearbox_mbs.cli import main
     f = tmp_path / "s.toml"
-    f.write_text('name = "c"\nrunner = "gearbox_mbs.sweep_runners:oscillator_case"\n[base]\nf_n_hz = 20.0\n'
+    f.write_text('name = "c"\nrunner = "gearbox_mbs.workflows.sweep_runners:oscillator_case"\n[base]\nf_n_hz = 20.0\n'
                  '[grid]\nf_drive_hz = [19.0, 21.0]\n')
     assert main(["sweep", str(f), "--list", "--json"]) == 0
     listed = json.loads(capsys.readouterr().out)
@@ -346,7 +346,7 @@ def test_cli_json_and_errors(tmp_path, capsys):
 def test_unimportable_runner_is_a_failed_case_not_a_crash():
     rec = sw.execute_case("nope.module:fn", {"x": 1}, 0, "abc", None, None)
     assert rec["status"] == "failed" and "cannot be imported" in rec["error"]
-    rec = sw.execute_case("gearbox_mbs.sweep_runners:oscillator_case", {"f_drive_hz": 1.0}, 0, "abc", None, None)
+    rec = sw.execute_case("gearbox_mbs.workflows.sweep_runners:oscillator_case", {"f_drive_hz": 1.0}, 0, "abc", None, None)
     assert rec["status"] == "failed" and "f_n_hz" in rec["error"]  # the runner's ParameterError, one line
 
 
@@ -380,7 +380,7 @@ def test_killed_sweep_process_resumes(tmp_path):
 
 def test_scenario_entry_point_styles(tmp_path):
     """``run(**overrides)`` keyword style; dict-of-arrays and ``.save(path)`` returns; a failed status raises."""
-    from gearbox_mbs.sweep_runners import run_scenario_case
+    from gearbox_mbs.workflows.sweep_runners import run_scenario_case
     helper = str(Path(__file__).parent)
     (tmp_path / "kw.py").write_text(
         f"import sys\nsys.path.insert(0, {helper!r})\nfrom test_sweep import _synthetic_results\n"
@@ -408,12 +408,12 @@ def test_scenario_entry_point_styles(tmp_path):
 
 
 def test_standard_deviation_parameters():
-    from gearbox_mbs.sweep_runners import standard_deviations
+    from gearbox_mbs.workflows.sweep_runners import standard_deviations
     p = {"tilt_deg": 0.03, "tilt_half": "R", "eccentricity_m": 2e-4, "crowning_m": 2e-5, "speed_rpm": 300.0}
     devs = standard_deviations(p)
     assert p == {"speed_rpm": 300.0}  # the deviation keys are consumed, the rest is left for the Scenario
     tilt, ecc, *crown = devs
-    # defaults of the seed study (gearbox_mbs.study.SEED_DEVIATIONS): output gear, tilt turning with it
+    # defaults of the seed study (gearbox_mbs.workflows.study.SEED_DEVIATIONS): output gear, tilt turning with it
     assert (tilt.gear, tilt.half, tilt.tilt_in_plane, tilt.tilt_rotating) == (
         "gear", "R", pytest.approx(0.03 * math.pi / 180), True)
     assert (ecc.gear, ecc.half, ecc.eccentricity) == ("gear", "L", 2e-4)

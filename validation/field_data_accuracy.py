@@ -10,7 +10,7 @@ from __future__ import annotations
 import numpy as np
 import scipy.special
 
-from gearbox_mbs import signal as sig
+from gearbox_mbs.post import signal as sig
 
 GMF, F1, F2 = 250.0, 10.0, 7.8125
 

@@ -158,7 +158,7 @@ def part_harmonic(args):
 
 def part_time(args):
     from gearbox_mbs.frequency.harmonic import harmonic_sweep
-    from gearbox_mbs.signal import fit_gear_lines
+    from gearbox_mbs.post.signal import fit_gear_lines
     from gearbox_mbs.simulation import Simulation
 
     speeds = [float(s) for s in args.speeds.split(",")]

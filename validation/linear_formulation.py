@@ -2,7 +2,7 @@
 
 Runs each bundled scenario with both formulations (same parameters, same mesh laws) and prints, per
 channel, the mean and the GMF / shaft-line amplitudes of the steady window (least-squares line fit of
-:func:`gearbox_mbs.signal.fit_gear_lines`, so neighbouring lines do not leak) with the relative difference.
+:func:`gearbox_mbs.post.signal.fit_gear_lines`, so neighbouring lines do not leak) with the relative difference.
 The write-up is validation/linear_formulation.md.
 
 Usage::
@@ -20,7 +20,7 @@ import time
 import numpy as np
 
 from gearbox_mbs.catalog import load_scenario
-from gearbox_mbs.signal import fit_gear_lines
+from gearbox_mbs.post.signal import fit_gear_lines
 from gearbox_mbs.simulation import Simulation
 
 CHANNEL_PREFIXES = ("mesh_force.", "dte.", "bearing_force.", "housing_acc.")

@@ -25,7 +25,7 @@ sys.path.insert(0, str(HERE.parent))
 sys.path.insert(0, str(HERE))
 
 from gearbox_mbs.io import save_figure_atomic  # noqa: E402
-from gearbox_mbs.mbs import ross_reference as X  # noqa: E402
+from gearbox_mbs.workflows import ross_reference as X  # noqa: E402
 from gearbox_mbs.catalog.gearboxes import ross_reference_rotor as R  # noqa: E402
 from ross_compare import run_ross  # noqa: E402
 

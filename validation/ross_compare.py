@@ -1,6 +1,6 @@
 """Peer comparison with ROSS: natural frequencies and time responses of the reference rotors.
 
-Runs our side (the general linear formulation, :mod:`gearbox_mbs.mbs.ross_reference`) in this environment and ROSS's side
+Runs our side (the general linear formulation, :mod:`gearbox_mbs.workflows.ross_reference`) in this environment and ROSS's side
 (``validation/ross_side.py``) in the ROSS virtual environment through a subprocess, both from the one
 parameter set :mod:`gearbox_mbs.catalog.gearboxes.ross_reference_rotor`, and prints markdown tables for
 ``validation/ross.md``.
@@ -31,7 +31,7 @@ ROOT = HERE.parent
 sys.path.insert(0, str(ROOT))
 
 from gearbox_mbs.io import save_bytes_atomic, save_figure_atomic, save_json_atomic  # noqa: E402
-from gearbox_mbs.mbs import ross_reference as X  # noqa: E402
+from gearbox_mbs.workflows import ross_reference as X  # noqa: E402
 from gearbox_mbs.catalog.gearboxes import ross_reference_rotor as R  # noqa: E402
 
 

@@ -1,4 +1,4 @@
-"""Accuracy of gearbox_mbs.signal on synthetic tones: prints the figures quoted in validation/signal.md.
+"""Accuracy of gearbox_mbs.post.signal on synthetic tones: prints the figures quoted in validation/signal.md.
 
 Run: PYTHONPATH=. python validation/signal_accuracy.py
 """
@@ -7,7 +7,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from gearbox_mbs import signal as sig
+from gearbox_mbs.post import signal as sig
 
 FS, N = 5000.0, 10000
 T = np.arange(N) / FS

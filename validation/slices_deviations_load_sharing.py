@@ -17,7 +17,7 @@ from gearbox_mbs.geometry.iso6336 import iso6336_stiffness
 from gearbox_mbs.geometry.load_distribution import static_load_distribution
 from gearbox_mbs.geometry.slices import herringbone_slices
 from gearbox_mbs.io import save_figure_atomic
-from gearbox_mbs.params.gears import GearPair, HerringboneGear
+from gearbox_mbs.inputs.gears import GearPair, HerringboneGear
 
 MN, BETA, FACE, GAP = 0.025, math.radians(26.0), 0.240, 0.250
 T_OUT = 560e3                      # seed: output torque [N·m]

@@ -22,7 +22,7 @@ from gearbox_mbs.geometry.iso6336 import iso6336_stiffness  # noqa: E402
 from gearbox_mbs.geometry.loaded_contact import loaded_contact  # noqa: E402
 from gearbox_mbs.geometry.slices import HelixSlices, herringbone_slices  # noqa: E402
 from gearbox_mbs.geometry.tooth_modifications import FlankModification, symmetric_modifications  # noqa: E402
-from gearbox_mbs.params.gears import GearPair, HelicalGear  # noqa: E402
+from gearbox_mbs.inputs.gears import GearPair, HelicalGear  # noqa: E402
 
 T1 = 560e3 * 25 / 32
 UM = 1e-6

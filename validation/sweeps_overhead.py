@@ -11,11 +11,11 @@ import tempfile
 import time
 from pathlib import Path
 
-from gearbox_mbs import sweep as sw
+from gearbox_mbs.workflows import sweep as sw
 
 
 def make(n: int) -> sw.Sweep:
-    return sw.sweep_from_dict({"name": "overhead", "runner": "gearbox_mbs.sweep_runners:oscillator_case",
+    return sw.sweep_from_dict({"name": "overhead", "runner": "gearbox_mbs.workflows.sweep_runners:oscillator_case",
                                "seed": 3, "base": {"f_n_hz": 20.0, "zeta": 0.1},
                                "random": {"n": n, "f_drive_hz": {"dist": "uniform", "low": 10.0, "high": 30.0}}})
 

@@ -5,7 +5,7 @@ from __future__ import annotations
 import math
 
 from gearbox_mbs.errors import ParameterError, check_real
-from gearbox_mbs.params.gears import ISO53_RACKS, GearPair, HelicalGear
+from gearbox_mbs.inputs.gears import ISO53_RACKS, GearPair, HelicalGear
 
 #: gear field → command-line option, for error messages in the user's words
 _OPTION = {"teeth": ("--z1", "--z2"), "normal_module": ("--mn",) * 2, "face_width": ("--face-width",) * 2,

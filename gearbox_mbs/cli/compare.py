@@ -61,7 +61,7 @@ _FIELDS = ["label", "sim_frequency_hz", "meas_frequency_hz", "frequency_error_hz
 def _side(path, channel, fs_hz, teeth, speed_rpm, mate_teeth, t_start, *, exact, tolerance, t_option):
     """One file's signal and operating point: (signal, GMF, shafts, speed info, t_start, notices)."""
     from gearbox_mbs.cli.spectrum import operating_point, running_speed
-    from gearbox_mbs.field_data import read_signal
+    from gearbox_mbs.post.field_data import read_signal
     gmf, shafts, speed, hints = operating_point(path, teeth, speed_rpm, mate_teeth)
     s = read_signal(path, channel=channel, fs_hz=fs_hz)
     if t_start is None:
@@ -83,7 +83,7 @@ def _side(path, channel, fs_hz, teeth, speed_rpm, mate_teeth, t_start, *, exact,
 
 
 def run(args) -> int:
-    from gearbox_mbs.compare import compare_signals
+    from gearbox_mbs.post.compare import compare_signals
     from gearbox_mbs.io import save_csv_atomic, save_figure_atomic
 
     scale = check_real("--measured-scale", args.measured_scale, 0.0, lo_open=True)

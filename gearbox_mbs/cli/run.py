@@ -94,8 +94,8 @@ def _call(mod, name: str, level: str):
 
 
 def _check_returned(mod, sc, gb) -> None:
-    from gearbox_mbs.params.train import GearTrain
-    from gearbox_mbs.scenario import Scenario
+    from gearbox_mbs.inputs.train import GearTrain
+    from gearbox_mbs.inputs.scenario import Scenario
     where = getattr(mod, "__file__", "the scenario script")
     for name, obj, cls in (("scenario", sc, Scenario), ("gearbox", gb, GearTrain)):
         if not isinstance(obj, cls):

@@ -74,8 +74,8 @@ def gear_frequencies(teeth, speed_rpm, mate_teeth=None) -> tuple[float | None, d
 
 def operating_point(path, teeth, speed_rpm, mate_teeth=None) -> tuple[float | None, dict, float | None, dict]:
     """(mesh frequency [Hz], shaft frequencies [Hz], speed [rpm], results hints) from the CLI gear options,
-    else from a results file's metadata (:func:`gearbox_mbs.field_data.results_hints`)."""
-    from gearbox_mbs.field_data import results_hints
+    else from a results file's metadata (:func:`gearbox_mbs.post.field_data.results_hints`)."""
+    from gearbox_mbs.post.field_data import results_hints
     gmf, shafts = gear_frequencies(teeth, speed_rpm, mate_teeth)
     hints = results_hints(path)
     if gmf is None and "mesh_frequency_hz" in hints:     # a results file knows its operating point
@@ -88,11 +88,11 @@ def running_speed(t, x, gmf, shafts, speed_rpm, *, exact: bool, tolerance_pct: f
     """The operating point a recording ran at: (GMF [Hz], shaft frequencies [Hz], speed [rpm], info, notices).
 
     Unless ``exact``, the speed is estimated from the gear lines of ``x`` (samples at ``t`` [s]) within
-    ±``tolerance_pct`` [%] of the nominal one (:func:`gearbox_mbs.signal.estimate_speed`); ``info`` holds
+    ±``tolerance_pct`` [%] of the nominal one (:func:`gearbox_mbs.post.signal.estimate_speed`); ``info`` holds
     ``speed_rpm_nominal``, ``speed_rpm_std`` (1σ), ``speed_source`` ("estimated", "nominal" or "nominal: no
     gear line found") and ``speed_drift`` (second half of the record over the first, −1).
     """
-    from gearbox_mbs import signal as sig
+    from gearbox_mbs.post import signal as sig
     info = {"speed_rpm_nominal": speed_rpm, "speed_rpm_std": None, "speed_source": "nominal", "speed_drift": None}
     if exact or tolerance_pct <= 0 or gmf is None or speed_rpm is None:
         return gmf, shafts, speed_rpm, info, []
@@ -105,9 +105,9 @@ def running_speed(t, x, gmf, shafts, speed_rpm, *, exact: bool, tolerance_pct: f
 
 
 def line_table(t, x, gmf, shafts, *, fmax_hz=None, n_sidebands=3, n_shaft_harmonics=6, window="hann"):
-    """Gear-line table of ``x``: the :class:`gearbox_mbs.signal.LineFit` of every expected line up to
+    """Gear-line table of ``x``: the :class:`gearbox_mbs.post.signal.LineFit` of every expected line up to
     ``fmax_hz`` [Hz] (GMF harmonics, ±``n_sidebands`` of every shaft, ``n_shaft_harmonics``)."""
-    from gearbox_mbs import signal as sig
+    from gearbox_mbs.post import signal as sig
     return sig.fit_gear_lines(t, x, gmf, shafts, fmax_hz=fmax_hz, n_sidebands=n_sidebands,
                               n_shaft_harmonics=n_shaft_harmonics,
                               window=window if window in sig.LINE_FIT_WINDOWS else "hann")
@@ -122,8 +122,8 @@ def analyse(path, *, channel=None, fs_hz=None, teeth=None, speed_rpm=None, mate_
     A nominal speed from the command line is refined from the data (±``speed_tolerance_pct`` [%]) unless
     ``speed_exact``; a results file's own operating point is exact.
     """
-    from gearbox_mbs import signal as sig
-    from gearbox_mbs.field_data import read_signal
+    from gearbox_mbs.post import signal as sig
+    from gearbox_mbs.post.field_data import read_signal
     # the numeric options (and --window) by their option names, before any file is read (--t-start: once the
     # record is)
     _check_window(window)
@@ -208,8 +208,8 @@ def order_analysis(path, s, x, fs_arg, gmf, shafts, *, speed_channel=None, tacho
     """The ``orders`` block of ``spectrum --orders``: the steady window ``x`` of signal ``s`` resampled to the
     angle of shaft f1 (speed profile from a speed channel [rad/s], a tacho channel, else the constant f1), its
     gear lines fitted in orders, the time-synchronous average and the condition indicators of that shaft."""
-    from gearbox_mbs import signal as sig
-    from gearbox_mbs.field_data import read_signal
+    from gearbox_mbs.post import signal as sig
+    from gearbox_mbs.post.field_data import read_signal
     if gmf is None or "f1" not in shafts:
         raise ParameterError("--orders", True, "needs the gear (--teeth Z --speed-rpm N, or a results file)")
     if speed_channel is not None and tacho_channel is not None:
@@ -266,7 +266,7 @@ def run(args) -> int:
     for option, value in (("--tacho-channel", args.tacho_channel), ("--pulses-per-rev", args.pulses_per_rev)):
         if value not in (None, 1) and not args.orders:
             raise ParameterError(option, value, "only sets the order analysis: give --orders too")
-    from gearbox_mbs import signal as sig
+    from gearbox_mbs.post import signal as sig
     s, spec, peaks, out = analyse(args.file, channel=args.channel, fs_hz=args.fs, teeth=args.teeth,
                                   speed_rpm=args.speed_rpm, mate_teeth=args.mate_teeth, t_start_s=args.t_start,
                                   window=args.window, n_peaks=args.n_peaks, threshold_db=args.threshold_db,
@@ -343,8 +343,8 @@ def _waterfall_figure(args, s):
     import matplotlib
     matplotlib.use("Agg")
 
-    from gearbox_mbs import signal as sig
-    from gearbox_mbs.field_data import read_signal
+    from gearbox_mbs.post import signal as sig
+    from gearbox_mbs.post.field_data import read_signal
     seg = args.segment if args.segment is not None else s.duration_s / 16
     seg = check_real("--segment", seg, 0.0, s.duration_s, lo_open=True, unit="s")
     speed_hz = None

@@ -77,7 +77,7 @@ def add_arguments(p) -> None:
 # ------------------------------------------------------------------------------------------ inputs
 def _build_pair(args):
     """The validated pair: herringbone for β > 0 unless --single-helix."""
-    from gearbox_mbs.params.gears import GearPair, HerringboneGear
+    from gearbox_mbs.inputs.gears import GearPair, HerringboneGear
 
     hel = pair_from_args(args)
     if args.beta_deg == 0 or args.single_helix:

@@ -1,6 +1,6 @@
 """``gearbox-mbs study [--level full|coarse|test] [--formulation linear|nonlinear] [--housing rigid|coarse|full] [--housing-element tet10|tet4]
 [--cases NAME,...] [--t-end S] [--out DIR] [--workers N] [--quiet] [--json]``: the seed 002/003 error-scenario
-study (:mod:`gearbox_mbs.study`).
+study (:mod:`gearbox_mbs.workflows.study`).
 
 Runs the cases (default: all seven — perfect, tilt, eccentricity, crowning_tilt, crowning_eccentricity,
 field_226hz, field_177hz; add ``tilt_sweep`` for the tilt sweep), skips cases whose results file in DIR already
@@ -47,7 +47,7 @@ def run(args) -> int:
     from gearbox_mbs.cli import emit_json
     from gearbox_mbs.cli.run import housing_element_option
     from gearbox_mbs.errors import ParameterError, check_int
-    from gearbox_mbs.study import StudySettings, expand_cases, run_study
+    from gearbox_mbs.workflows.study import StudySettings, expand_cases, run_study
 
     element = housing_element_option(args)
     # the options by their option names before any case runs (run_study and StudySettings check the same

@@ -79,7 +79,7 @@ def with_base(sweep, items: list[str]):
 
 def run(args) -> int:
     from gearbox_mbs.cli import emit_json
-    from gearbox_mbs.sweep import load_sweep, run_sweep
+    from gearbox_mbs.workflows.sweep import load_sweep, run_sweep
 
     sweep = load_sweep(args.sweep)
     items = list(args.set) + ([f"formulation={args.formulation}"] if args.formulation else [])

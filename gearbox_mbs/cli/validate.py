@@ -1,7 +1,7 @@
 """``gearbox-mbs validate``: run the validation cases and write ``report.md`` and ``report.json``.
 
 Every case compares our value(s) with an independent reference (a published number, a closed form or a
-second method; see :mod:`gearbox_mbs.validation_cases`). Exit code 0 if every case is within its band,
+second method; see :mod:`gearbox_mbs.workflows.validation`). Exit code 0 if every case is within its band,
 1 if any case is out of band or failed to compute (the report is written all the same), 2 on bad input.
 """
 
@@ -16,7 +16,7 @@ from pathlib import Path
 
 from gearbox_mbs.cli import emit_json
 from gearbox_mbs.errors import ParameterError
-from gearbox_mbs.validation_cases import CASES, CaseResult, run_case, select_cases
+from gearbox_mbs.workflows.validation import CASES, CaseResult, run_case, select_cases
 
 DEFAULT_OUT = "out/validation"
 

@@ -1,6 +1,6 @@
 """Linear FE rotor matrices of a shaft: two-node shear-deformable (Timoshenko) beam elements (pure numpy).
 
-Coordinates per node (the small-motion vector of :mod:`gearbox_mbs.mesh_force`), beam axis along global z::
+Coordinates per node (the small-motion vector of :mod:`gearbox_mbs.contact.mesh_force`), beam axis along global z::
 
     w = [u_x, u_y, u_z, θ_x, θ_y, φ]     [m, m, m, rad, rad, rad]
 

@@ -284,7 +284,7 @@ def loaded_state(model, points_per_cycle: int | None = None, max_iter: int = 60)
     if points_per_cycle is None:
         points_per_cycle = POINTS_PER_CYCLE if cycles <= 4 else LONG_PERIOD_PER_CYCLE
     ppc = check_int("points_per_cycle", points_per_cycle, 8, 8192)
-    from gearbox_mbs.mesh_force import SlicedHalfMesh
+    from gearbox_mbs.contact.mesh_force import SlicedHalfMesh
 
     for hm in model.half_meshes:
         if not isinstance(hm.law, SlicedHalfMesh):

@@ -325,7 +325,7 @@ def slice_gap_flanks(devs, half: str, slices: HelixSlices, mesh_phase: float, th
                      theta_gear: float, drive_sign: int = 1):
     """Both flanks at once: ``slice_gap(..., flank='drive')`` followed by ``slice_gap(..., flank='back')``
     (arguments as :func:`slice_gap`), each deviation evaluated once — the 6-tuple of
-    :data:`gearbox_mbs.mesh_force.GapFn` [m, m/rad]."""
+    :data:`gearbox_mbs.contact.mesh_force.GapFn` [m, m/rad]."""
     gs, ds1, gt, dt1, rd, rb = _gap_parts(devs, half, slices, mesh_phase, theta_pinion, theta_gear, drive_sign)
     return gs + gt + rd[0], ds1 + dt1 + rd[1], rd[2], gs + rb[0], ds1 + rb[1], rb[2]
 

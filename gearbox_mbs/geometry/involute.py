@@ -14,7 +14,7 @@ import numpy as np
 from scipy.optimize import brentq
 
 from gearbox_mbs.errors import ParameterError
-from gearbox_mbs.params.gears import GearPair, HelicalGear, as_helical
+from gearbox_mbs.inputs.gears import GearPair, HelicalGear, as_helical
 
 #: smallest normal tip thickness accepted, as a fraction of m_n (0.2 m_n is the usual design limit)
 MIN_TIP_THICKNESS_COEF = 0.2

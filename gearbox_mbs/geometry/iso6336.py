@@ -17,7 +17,7 @@ from dataclasses import asdict, dataclass
 
 from gearbox_mbs.errors import check_real
 from gearbox_mbs.geometry.involute import PairGeometry, pair_geometry
-from gearbox_mbs.params.gears import GearPair, as_helical
+from gearbox_mbs.inputs.gears import GearPair, as_helical
 
 #: coefficients C1…C9 of the q′ series (ISO 6336-1:2019, Table 9)
 Q_SERIES = (0.04723, 0.15551, 0.25791, -0.00635, -0.11654, -0.00193, -0.24188, 0.00529, 0.00182)

@@ -31,7 +31,7 @@ import numpy as np
 from gearbox_mbs.errors import ParameterError, check_bool, check_choice, check_int, check_real
 from gearbox_mbs.geometry.deviations import slice_gap
 from gearbox_mbs.geometry.slices import HelixSlices, herringbone_slices
-from gearbox_mbs.params.gears import GearPair
+from gearbox_mbs.inputs.gears import GearPair
 
 
 @dataclass(frozen=True)

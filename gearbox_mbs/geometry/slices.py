@@ -60,7 +60,7 @@ import numpy as np
 from gearbox_mbs.errors import ParameterError, check_bool, check_choice, check_int, check_real
 from gearbox_mbs.geometry.involute import PairGeometry, pair_geometry, tooth_normal
 from gearbox_mbs.geometry.iso6336 import iso6336_stiffness
-from gearbox_mbs.params.gears import GearPair, as_helical
+from gearbox_mbs.inputs.gears import GearPair, as_helical
 
 SHAPES = ("constant", "smooth")
 

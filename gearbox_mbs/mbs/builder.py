@@ -1,15 +1,15 @@
-"""Build the Exudyn model of a parallel-axis gear train from :class:`~gearbox_mbs.params.train.GearTrain`.
+"""Build the Exudyn model of a parallel-axis gear train from :class:`~gearbox_mbs.inputs.train.GearTrain`.
 
 Shafts: geometrically exact beams (``ObjectBeamGeometricallyExact``) on ``NodeRigidBodyEP`` nodes along
 global z (node reference rotation maps the beam axis, local x, onto z). Gear halves: rigid bodies
 (``ObjectRigidBody``) on the shaft node at the half centre (annulus from the shaft/bore diameter to the
 reference diameter). Bearings: Cartesian spring-dampers (radial x, y and axial z) from the shaft node
 to ground or to a housing seat marker, plus a tilt spring for non-self-aligning bearings. Meshes: one
-``ObjectGenericODE2`` per helix half-mesh (:class:`gearbox_mbs.mesh_force.SlicedHalfMesh`). Drive: a
+``ObjectGenericODE2`` per helix half-mesh (:class:`gearbox_mbs.contact.mesh_force.SlicedHalfMesh`). Drive: a
 PD speed controller on the drive shaft (:class:`gearbox_mbs.mbs.laws.SpeedDrive`); load: a torque on
 the load shaft resisting its rotation (scenario torque > 0) or pushing it along (< 0: coast / overrun, the
 meshes then close their backlash and run on the back flanks; the PD drive brakes). Coast needs friction = 0:
-the Coulomb friction of :class:`~gearbox_mbs.mesh_force.SlicedHalfMesh` acts on the drive flank only.
+the Coulomb friction of :class:`~gearbox_mbs.contact.mesh_force.SlicedHalfMesh` acts on the drive flank only.
 """
 
 from __future__ import annotations
@@ -26,9 +26,9 @@ from gearbox_mbs.geometry.iso6336 import iso6336_stiffness
 from gearbox_mbs.geometry.slices import HelixSlices, normal_sign
 from gearbox_mbs.mbs.laws import AxialTorque, CombinedLaw, SpeedDrive, TiltSpring
 from gearbox_mbs.mbs.shaft import P_REF_Z, nearest_node, node_positions, section_properties
-from gearbox_mbs.mesh_force import SlicedHalfMesh, TabulatedStiffness, half_mesh_geometry
-from gearbox_mbs.params.train import GearTrain
-from gearbox_mbs.scenario import Scenario
+from gearbox_mbs.contact.mesh_force import SlicedHalfMesh, TabulatedStiffness, half_mesh_geometry
+from gearbox_mbs.inputs.train import GearTrain
+from gearbox_mbs.inputs.scenario import Scenario
 
 
 @dataclass
@@ -125,7 +125,7 @@ class TrainLayout:
     gear_half_nodes : (gear, half) → (shaft, node index)
     half_mass, half_polar, half_diametral : (gear, half) → mass [kg], polar and diametral inertia [kg·m²]
         of the half as an annulus from the shaft diameter to the reference diameter (or as given on the
-        :class:`~gearbox_mbs.params.train.GearOnShaft`)
+        :class:`~gearbox_mbs.inputs.train.GearOnShaft`)
     drive_z : axial position of the drive [m]
     loads : (shaft, z [m], share [-]) per load
     """
@@ -277,10 +277,10 @@ def mesh_laws(train: GearTrain, scenario: Scenario, layout: TrainLayout, compile
 
 
 def _linear_spur_law(mesh, geom, gears, shafts, drive_sign: int, layout: TrainLayout, nominal) -> HalfMeshHandle:
-    """The bilateral linear spring of a spur mesh of law 'linear' (:class:`~gearbox_mbs.mesh_force.LinearSpurMesh`)
+    """The bilateral linear spring of a spur mesh of law 'linear' (:class:`~gearbox_mbs.contact.mesh_force.LinearSpurMesh`)
     at the pitch point, as the handle of its one half; damping c = 2ζ √(k m_eq), m_eq of the two gears'
     polar inertias on the line of action."""
-    from gearbox_mbs.mesh_force import LinearSpurMesh
+    from gearbox_mbs.contact.mesh_force import LinearSpurMesh
 
     (lab, _, zc1), = gears[0].halves
     (_, _, zc2), = gears[1].halves
@@ -418,7 +418,7 @@ def build_model(train: GearTrain, scenario: Scenario, housing=None, drive_freque
     # ---------------- meshes
     half_meshes, f_mesh = mesh_laws(train, scenario, layout, compiled)
     if compiled and half_meshes:
-        from gearbox_mbs.mesh_kernel import announce_compile, mesh_eval
+        from gearbox_mbs.contact.mesh_kernel import announce_compile, mesh_eval
 
         announce_compile((mesh_eval,))
     for hm in half_meshes:

@@ -1,6 +1,6 @@
 """Single-node force laws on Euler-parameter nodes (pure numpy): speed drive, bearing tilt spring, axial torque.
 
-Both use the spin/tilt map of :mod:`gearbox_mbs.mesh_force` (rotation relative to the node reference,
+Both use the spin/tilt map of :mod:`gearbox_mbs.contact.mesh_force` (rotation relative to the node reference,
 global tilts θ_x, θ_y and spin φ) and return Exudyn's right-hand side and Jacobian of the left-hand side.
 """
 
@@ -11,7 +11,7 @@ from typing import Callable
 
 import numpy as np
 
-from gearbox_mbs.mesh_force import _H_TX, _H_TY, _spin_hessian, node_map, reference_map, wrap_angle
+from gearbox_mbs.contact.mesh_force import _H_TX, _H_TY, _spin_hessian, node_map, reference_map, wrap_angle
 
 
 def _rot_map(p_ref, L, q, q_t):

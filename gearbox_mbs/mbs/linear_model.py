@@ -13,7 +13,7 @@ have constant sparse matrices — shafts as Timoshenko FE rotors (:mod:`gearbox_
 linearisation of the nonlinear model's beams), rigid gear halves on their nodes, bearing springs (to ground
 or to the housing seats), bearing tilt springs, the clamped Craig–Bampton housing, the PD speed drive as a
 torsional spring-damper on ε, and the gyroscopic matrix G at the final speed. The sliced mesh laws
-(:class:`gearbox_mbs.mesh_force.SlicedHalfMesh`: both flanks, backlash, deviations, friction, damping) stay
+(:class:`gearbox_mbs.contact.mesh_force.SlicedHalfMesh`: both flanks, backlash, deviations, friction, damping) stay
 the only nonlinear forces, with their analytic Jacobian. During a speed ramp, α_nom r is the nominal
 angular acceleration of every node (r the speed ratios) and s(t) = Ω(t)/Ω_final scales the gyroscopic
 terms. Left out against the nonlinear model: geometric (centrifugal) stiffening of the spinning beams and the
@@ -42,8 +42,8 @@ from gearbox_mbs.fem.shaft_fe import NODE_DOF, PHI, TX, TY, UX, UZ, gyroscopic_m
 from gearbox_mbs.mbs.postprocess import add_load_and_centre_channels, add_mesh_channels, speed_nodes
 from gearbox_mbs.mbs.builder import (TrainLayout, check_coast_friction, check_seat, drive_gains, mesh_laws,
                                      shaft_sections, train_layout)
-from gearbox_mbs.params.train import GearTrain
-from gearbox_mbs.scenario import Scenario
+from gearbox_mbs.inputs.train import GearTrain
+from gearbox_mbs.inputs.scenario import Scenario
 
 AXES = ("x", "y", "z")
 #: default cut-off of the fixed-interface modes kept by the condensation [Hz] (≈ 10× the seed gearbox's 4×GMF;
@@ -314,7 +314,7 @@ class LinearForces:
 
     ``force(t, w, ẇ)`` returns the right-hand side Q_mesh + f_load − α_nom M r − (s − 1) G ẇ (n,);
     ``jacobian(t, w, ẇ, f_q, f_qt)`` the sparse ``f_q ∂(−Q)/∂w + f_qt ∂(−Q)/∂ẇ``. With compiled laws all
-    half-meshes are evaluated in one numba call (:func:`gearbox_mbs.mesh_kernel.half_meshes_small`).
+    half-meshes are evaluated in one numba call (:func:`gearbox_mbs.contact.mesh_kernel.half_meshes_small`).
     """
 
     def __init__(self, model: LinearModel):
@@ -351,7 +351,7 @@ class LinearForces:
         self._gap_cache = {}
         self.damping = None                       # dense C when the user function applies it (take_damping)
         if self._packed is not None:
-            from gearbox_mbs.mesh_kernel import announce_compile, half_meshes_small, slice_history
+            from gearbox_mbs.contact.mesh_kernel import announce_compile, half_meshes_small, slice_history
 
             announce_compile((half_meshes_small, slice_history))
 
@@ -389,7 +389,7 @@ class LinearForces:
         return P
 
     def _kernel(self, t, q, q_t, want_jac, f_q=1.0, f_qt=0.0):
-        from gearbox_mbs.mesh_kernel import half_meshes_small
+        from gearbox_mbs.contact.mesh_kernel import half_meshes_small
 
         P = self._packed
         th, om = self.model.scenario.drive_reference(t)

@@ -6,7 +6,7 @@ from __future__ import annotations
 import numpy as np
 
 from gearbox_mbs.mbs.shaft import P_REF_Z, node_positions, section_properties
-from gearbox_mbs.params.train import Shaft
+from gearbox_mbs.inputs.train import Shaft
 
 
 def shaft_frequencies(shaft: Shaft, supports=(), n_modes: int = 6, point_masses=()) -> np.ndarray:

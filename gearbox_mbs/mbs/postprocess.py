@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from gearbox_mbs.mesh_force import node_map
+from gearbox_mbs.contact.mesh_force import node_map
 
 AXES = ("x", "y", "z")
 
@@ -21,7 +21,7 @@ def spin_rate(L, p_ref, q, q_t) -> np.ndarray:
 
 def add_mesh_channels(out: dict, hm, ch: dict) -> None:
     """The ``mesh_force*``, ``dte`` and ``contact_fraction`` channels of half-mesh ``hm`` from its law's
-    :meth:`~gearbox_mbs.mesh_force.SlicedHalfMesh.channels` output ``ch``."""
+    :meth:`~gearbox_mbs.contact.mesh_force.SlicedHalfMesh.channels` output ``ch``."""
     key = f"{hm.pair}.{hm.half}"
     out[f"mesh_force.{key}"] = ch["force"]
     for k, ax in enumerate(AXES):

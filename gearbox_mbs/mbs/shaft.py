@@ -6,7 +6,7 @@ import math
 
 import numpy as np
 
-from gearbox_mbs.params.train import Shaft, ShaftSegment
+from gearbox_mbs.inputs.train import Shaft, ShaftSegment
 
 #: Euler parameters of the node reference rotation that maps the beam axis (local x) onto global z
 #: (rotation by −90° about y): R e_x = e_z, R e_y = e_y, R e_z = −e_x.

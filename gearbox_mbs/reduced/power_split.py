@@ -49,7 +49,7 @@ from gearbox_mbs.geometry.involute import (inv, pair_geometry, reference_diamete
                                            transverse_pressure_angle)
 from gearbox_mbs.geometry.iso6336 import iso6336_stiffness
 from gearbox_mbs.geometry.slices import HelixSlices
-from gearbox_mbs.params.gears import GearPair, HerringboneGear, check_name
+from gearbox_mbs.inputs.gears import GearPair, HerringboneGear, check_name
 
 __all__ = ["LumpedGear", "LumpedMesh", "PowerSplitModel", "Assembled", "LumpedResults", "StaticSolution", "assemble",
            "mesh_phases", "static_solution", "simulate", "natural_frequencies", "HALVES"]

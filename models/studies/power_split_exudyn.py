@@ -7,7 +7,7 @@ speed-controlled, 5222 N·m on each of G1 and G5), and the rigid-shaft cross-che
 Definitions (as in the lumped study): fluctuation amplitude = peak − mean over the steady window;
 K_v = F_peak / F_static; Γ = (F_peak − F_mean) / F_static with F_static = 7561 N the geometric normal force
 per half; DTE range = max − min; bearing radial force = |(F_x, F_y)|; every spectral number (dominant
-lines, GMF amplitudes, labels) through :mod:`gearbox_mbs.signal`.
+lines, GMF amplitudes, labels) through :mod:`gearbox_mbs.post.signal`.
 
 Vibration energy: the Exudyn results carry centre displacements of every half and one speed per shaft,
 not the node velocities, so E_v = ½ Σ_halves [m (u̇_x² + u̇_y² + u̇_z²) + J (Ω − Ω̄)²] is evaluated with
@@ -36,9 +36,9 @@ from dataclasses import replace
 
 import numpy as np
 
-from gearbox_mbs.params.gears import Material
+from gearbox_mbs.inputs.gears import Material
 from gearbox_mbs.reduced.power_split import HALVES
-from gearbox_mbs.signal import amplitude_spectrum, find_peaks, label_peaks, phase_at
+from gearbox_mbs.post.signal import amplitude_spectrum, find_peaks, label_peaks, phase_at
 from gearbox_mbs.catalog.gearboxes import seed001_power_split as seed
 from models.studies.power_split_study import GEARS, PAIRS, response_tables, static_normal_force
 #: rigid-shaft limit: Young's modulus × this factor (the material check stops at 1e13 Pa), steel density
@@ -401,7 +401,7 @@ def figure_orbits(res):
 
 def figure_spectrum(res, channel: str = "mesh_force.G3-G4.R", fmax_hz: float = 3500.0):
     """Amplitude spectrum of one channel (steady window), mesh line and shaft sidebands labelled → Figure."""
-    from gearbox_mbs.signal import spectrum_figure
+    from gearbox_mbs.post.signal import spectrum_figure
 
     sel = res.window()
     fs = 1.0 / float(res.time[1] - res.time[0])
@@ -418,7 +418,7 @@ if __name__ == "__main__":
 
     import matplotlib.pyplot as plt
 
-    from gearbox_mbs.results import Results
+    from gearbox_mbs.post.results import Results
     from gearbox_mbs.simulation import Simulation
     from gearbox_mbs.catalog.scenarios import power_split as sc
     from models.studies.power_split_study import cases, metrics as lumped_metrics, run_case

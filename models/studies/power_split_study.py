@@ -24,7 +24,7 @@ import numpy as np
 
 from gearbox_mbs.geometry.involute import pair_geometry, static_forces
 from gearbox_mbs.reduced.power_split import HALVES, LumpedResults, PowerSplitModel, natural_frequencies, simulate
-from gearbox_mbs.signal import amplitude_spectrum, find_peaks, label_peaks
+from gearbox_mbs.post.signal import amplitude_spectrum, find_peaks, label_peaks
 from gearbox_mbs.catalog.gearboxes import seed001_power_split as seed
 
 GEARS = ("G1", "G2", "G3", "G4", "G5")
@@ -245,7 +245,7 @@ def figure_orbits(res, sel=slice(None)):
 
 def figure_spectrum(res: LumpedResults, channel: str = "mesh_force.G3-G4.R", fmax_hz: float = 3500.0):
     """Amplitude spectrum of one channel with the mesh line and shaft sidebands labelled → Figure."""
-    from gearbox_mbs.signal import spectrum_figure
+    from gearbox_mbs.post.signal import spectrum_figure
 
     spec = amplitude_spectrum(res[channel], _fs(res))
     peaks = find_peaks(spec, n_peaks=14, threshold_db=50.0, fmax_hz=fmax_hz)

@@ -19,7 +19,7 @@ import argparse
 import numpy as np
 
 from gearbox_mbs.io import save_json_atomic
-from gearbox_mbs.signal import line_component
+from gearbox_mbs.post.signal import line_component
 from gearbox_mbs.catalog.gearboxes import seed002_gearbox as seed
 from validation.perf.housing_gearbox import LEVELS, N_SEED, seed_run
 

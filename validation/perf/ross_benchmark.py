@@ -11,13 +11,13 @@ A B C D A B C D … per case (``--repeat`` rounds), so that a change of the mach
 * A — ROSS 3.1.0 ``MultiRotor.time_response(..., method="newmark")``, 10 Timoshenko elements per shaft (132 DOF),
   in a persistent process of its own venv (``validation/ross_side.py --serve``: rotor built and its numba
   Newmark loop compiled once, before the rounds);
-* B — ours: the reference rotor as a :class:`~gearbox_mbs.params.train.GearTrain` through the general linear
+* B — ours: the reference rotor as a :class:`~gearbox_mbs.inputs.train.GearTrain` through the general linear
   formulation (:func:`gearbox_mbs.mbs.linear_model.assemble_linear_model`, Craig–Bampton condensation at
   ``--cutoff-hz``), integrated by :func:`~gearbox_mbs.mbs.linear_model.integrate_linear` (Exudyn's Newmark) —
-  :func:`gearbox_mbs.mbs.ross_reference.time_response`;
+  :func:`gearbox_mbs.workflows.ross_reference.time_response`;
 * C — the same without condensation (the full FE system);
 * D — the numpy Newmark of B's matrices (the independent check of B; rank-one mesh update per step) —
-  :func:`gearbox_mbs.mbs.ross_reference.newmark_time_response`.
+  :func:`gearbox_mbs.workflows.ross_reference.newmark_time_response`.
 
 Printed: ``uptime`` before and after, per code the best and median wall time and ms per step, the ratio
 ROSS / ours of the best times (> 1: ours faster) and of each round, Newton iterations per step, and the largest RMS
@@ -60,7 +60,7 @@ sys.path.insert(0, str(ROOT / "validation"))
 
 from gearbox_mbs.catalog.gearboxes import ross_reference_rotor as R  # noqa: E402
 from gearbox_mbs.io import save_json_atomic  # noqa: E402
-from gearbox_mbs.mbs import ross_reference as X  # noqa: E402
+from gearbox_mbs.workflows import ross_reference as X  # noqa: E402
 from ross_compare import ross_python  # noqa: E402
 
 CHANNELS = ("gear1.x", "gear1.y", "mesh_deflection")

@@ -247,7 +247,7 @@ def time_case() -> TimeCase:
 
 
 def _material(mat: RefMaterial):
-    from gearbox_mbs.params.gears import Material
+    from gearbox_mbs.inputs.gears import Material
 
     return Material(youngs_modulus=mat.youngs_modulus, poisson_ratio=mat.poisson_ratio, density=mat.density,
                     name="ross-reference-steel")
@@ -255,7 +255,7 @@ def _material(mat: RefMaterial):
 
 def _shaft(name: str, x: float, mat: RefMaterial, length: float, diameter: float, n_elements: int):
     """A uniform reference shaft along z from 0 to ``length`` at (x, 0), no material damping (as ROSS)."""
-    from gearbox_mbs.params.train import Shaft, ShaftSegment
+    from gearbox_mbs.inputs.train import Shaft, ShaftSegment
 
     return Shaft(name, (x, 0.0), (ShaftSegment(0.0, length, diameter),), material=_material(mat),
                  n_elements=n_elements, damping_beta=0.0)
@@ -263,7 +263,7 @@ def _shaft(name: str, x: float, mat: RefMaterial, length: float, diameter: float
 
 def geared_train(rotor: GearedRotor | None = None, gears=None, stiffness_table=None, bearing_c: float | None = None,
                  mesh_damping_ratio: float = 0.0, tooth_width: float = 0.05):
-    """The geared reference rotor as a :class:`~gearbox_mbs.params.train.GearTrain` (linear formulation).
+    """The geared reference rotor as a :class:`~gearbox_mbs.inputs.train.GearTrain` (linear formulation).
 
     Shafts ``shaft1`` at the origin and ``shaft2`` at x = the centre distance (line of centres +x, ROSS's
     ``orientation_angle = 0``); spur gears ``gear1`` (driving, spin +z) and ``gear2`` at mid-span with the given
@@ -282,8 +282,8 @@ def geared_train(rotor: GearedRotor | None = None, gears=None, stiffness_table=N
     tooth_width : face width of the spur gears [m] (their faces must lie on the shafts; mass and inertia do not
         depend on it)
     """
-    from gearbox_mbs.params.gears import HelicalGear
-    from gearbox_mbs.params.train import Bearing, GearOnShaft, GearTrain, Mesh
+    from gearbox_mbs.inputs.gears import HelicalGear
+    from gearbox_mbs.inputs.train import Bearing, GearOnShaft, GearTrain, Mesh
 
     rotor = rotor or geared_rotor()
     gd = gears or ((rotor.gear1.mass, rotor.gear1.Id, rotor.gear1.Ip), (rotor.gear2.mass, rotor.gear2.Id, rotor.gear2.Ip))
@@ -306,7 +306,7 @@ def geared_train(rotor: GearedRotor | None = None, gears=None, stiffness_table=N
 
 def single_train(shaft: SingleShaft | None = None):
     """The single reference shaft on its two end bearings as a gear train without gears (linear formulation)."""
-    from gearbox_mbs.params.train import Bearing, GearTrain
+    from gearbox_mbs.inputs.train import Bearing, GearTrain
 
     sp = shaft or single_shaft()
     s = _shaft("shaft", 0.0, sp.material, sp.length, sp.diameter, sp.n_elements)

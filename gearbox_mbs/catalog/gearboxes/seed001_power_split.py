@@ -51,7 +51,7 @@ from __future__ import annotations
 import math
 
 from gearbox_mbs.geometry.involute import pair_geometry
-from gearbox_mbs.params.gears import STEEL, GearPair, HerringboneGear
+from gearbox_mbs.inputs.gears import STEEL, GearPair, HerringboneGear
 from gearbox_mbs.reduced.power_split import LumpedGear, LumpedMesh, PowerSplitModel
 
 #: seed table: name → (teeth, bore diameter [m])
@@ -197,7 +197,7 @@ def gearbox(layout_kind: str = "point", slices_per_half: int = 20, mesh_damping_
             n_elements: int = 24, stiffness_shape: str = "smooth", load_shaft=LOAD_SHAFTS,
             gear_body: str = "root", bearing_z: float = BEARING_Z, material=None, low_load: bool = True,
             coupling: str = "end", drive_coupling_stiffness: float | None = None):
-    """The seed 001 train as a :class:`gearbox_mbs.params.train.GearTrain` for the Exudyn core.
+    """The seed 001 train as a :class:`gearbox_mbs.inputs.train.GearTrain` for the Exudyn core.
 
     Same gears, layout, bearing stiffnesses and axial location as :func:`lumped_model`. Shafts (steel,
     diameter = gear bore, the seed's "inner diameter"): idlers from −0.30 to +0.30 m; G3 from −0.60 m
@@ -237,7 +237,7 @@ def gearbox(layout_kind: str = "point", slices_per_half: int = 20, mesh_damping_
     Parameters
     ----------
     layout_kind : 'point' or 'mirror' (:func:`layout`)
-    slices_per_half, mesh_damping_ratio, stiffness_shape : per mesh (:class:`~gearbox_mbs.params.train.Mesh`)
+    slices_per_half, mesh_damping_ratio, stiffness_shape : per mesh (:class:`~gearbox_mbs.inputs.train.Mesh`)
     n_elements : beam elements per shaft [-]
     load_shaft : 'G1', 'G5' or both (default) [names]
     gear_body : 'root' (default) or 'bore', see above
@@ -251,7 +251,7 @@ def gearbox(layout_kind: str = "point", slices_per_half: int = 20, mesh_damping_
 
     from gearbox_mbs.errors import check_choice, check_real
     from gearbox_mbs.geometry.iso6336 import iso6336_stiffness
-    from gearbox_mbs.params.train import Bearing, GearOnShaft, GearTrain, Mesh, Shaft, ShaftSegment
+    from gearbox_mbs.inputs.train import Bearing, GearOnShaft, GearTrain, Mesh, Shaft, ShaftSegment
 
     check_choice("gear_body", gear_body, ("root", "bore"))
     check_choice("coupling", coupling, ("end", "half", "shaft"))

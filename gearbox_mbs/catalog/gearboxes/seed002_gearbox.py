@@ -44,8 +44,8 @@ Everything else is chosen here (the seed does not give it) — values and reason
 from __future__ import annotations
 
 from gearbox_mbs.geometry.involute import pair_geometry
-from gearbox_mbs.params.gears import GearPair, HerringboneGear, Material
-from gearbox_mbs.params.train import Bearing, GearOnShaft, GearTrain, Mesh, Shaft, ShaftSegment
+from gearbox_mbs.inputs.gears import GearPair, HerringboneGear, Material
+from gearbox_mbs.inputs.train import Bearing, GearOnShaft, GearTrain, Mesh, Shaft, ShaftSegment
 from gearbox_mbs.catalog.gearboxes import seed002_gears as seed_gears
 
 BEARING_Z = 0.65

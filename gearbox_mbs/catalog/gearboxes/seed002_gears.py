@@ -12,7 +12,7 @@ of the pinion right-handed), and zero backlash for the mesh itself (bearing play
 
 import math
 
-from gearbox_mbs.params.gears import GearPair, HerringboneGear, Material
+from gearbox_mbs.inputs.gears import GearPair, HerringboneGear, Material
 
 MATERIAL = Material(youngs_modulus=200e9, poisson_ratio=0.285, density=7850.0, name="steel (seed 002)")
 

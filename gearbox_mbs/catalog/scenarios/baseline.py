@@ -18,7 +18,7 @@ Usage::
 
 from __future__ import annotations
 
-from gearbox_mbs.scenario import Scenario, SolverSettings
+from gearbox_mbs.inputs.scenario import Scenario, SolverSettings
 from gearbox_mbs.catalog.gearboxes import seed002_gearbox as seed
 
 LEVELS = ("test", "coarse", "full")

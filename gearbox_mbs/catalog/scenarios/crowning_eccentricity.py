@@ -30,7 +30,7 @@ def scenario(level: str = "coarse", crowning_m: float = CROWNING_M, eccentricity
 if __name__ == "__main__":
     import matplotlib.pyplot as plt
 
-    from gearbox_mbs.plotting import results_spectra_figure
+    from gearbox_mbs.post.plotting import results_spectra_figure
     from gearbox_mbs.simulation import Simulation
     from gearbox_mbs.catalog.scenarios import eccentricity_0p2mm
 

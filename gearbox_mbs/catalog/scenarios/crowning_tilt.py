@@ -13,7 +13,7 @@ Usage::
 
 from __future__ import annotations
 
-from gearbox_mbs.study import CROWNING_M, crowning_deviations  # the one definition (also the sweeps')
+from gearbox_mbs.workflows.study import CROWNING_M, crowning_deviations  # the one definition (also the sweeps')
 from gearbox_mbs.catalog.scenarios import baseline
 from gearbox_mbs.catalog.scenarios.tilt_0p03deg import MESH, TILT_DEG, tilt_deviation
 
@@ -34,7 +34,7 @@ def scenario(level: str = "coarse", crowning_m: float = CROWNING_M, tilt_deg: fl
 if __name__ == "__main__":
     import matplotlib.pyplot as plt
 
-    from gearbox_mbs.plotting import results_spectra_figure
+    from gearbox_mbs.post.plotting import results_spectra_figure
     from gearbox_mbs.simulation import Simulation
     from gearbox_mbs.catalog.scenarios import tilt_0p03deg
 

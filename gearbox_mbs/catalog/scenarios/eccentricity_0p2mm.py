@@ -15,7 +15,7 @@ Usage::
 
 from __future__ import annotations
 
-from gearbox_mbs.study import ECCENTRICITY_M, eccentricity_deviation  # the one definition (also the sweeps')
+from gearbox_mbs.workflows.study import ECCENTRICITY_M, eccentricity_deviation  # the one definition (also the sweeps')
 from gearbox_mbs.catalog.scenarios import baseline
 
 MESH = "pinion-gear"
@@ -36,7 +36,7 @@ def scenario(level: str = "coarse", eccentricity_m: float = ECCENTRICITY_M):
 if __name__ == "__main__":
     import matplotlib.pyplot as plt
 
-    from gearbox_mbs.plotting import results_spectra_figure
+    from gearbox_mbs.post.plotting import results_spectra_figure
     from gearbox_mbs.simulation import Simulation
 
     res = Simulation(gearbox("coarse"), scenario("full"), housing="rigid").run()

@@ -45,7 +45,7 @@ def housing_spectrum_figure(sc, mesh_frequency_hz: float):
     """Run ``sc`` on the coarse gearbox with the coarse housing (the prediction default element, tet10) and
     plot the spectrum of the first housing acceleration channel (the mesh force if there is none) up to
     4 × ``mesh_frequency_hz`` [Hz]."""
-    from gearbox_mbs.plotting import results_spectra_figure
+    from gearbox_mbs.post.plotting import results_spectra_figure
     from gearbox_mbs.simulation import Simulation
 
     res = Simulation(gearbox("coarse"), sc, housing="coarse").run()

@@ -25,7 +25,7 @@ Usage::
 
 from __future__ import annotations
 
-from gearbox_mbs.scenario import Scenario, SolverSettings
+from gearbox_mbs.inputs.scenario import Scenario, SolverSettings
 from gearbox_mbs.catalog.gearboxes import seed001_power_split as seed
 
 LEVELS = ("test", "coarse", "full")

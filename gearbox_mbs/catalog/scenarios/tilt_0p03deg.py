@@ -16,7 +16,7 @@ Usage::
 
 from __future__ import annotations
 
-from gearbox_mbs.study import TILT_DEG, tilt_deviation  # the one definition (also used by the sweep adapter)
+from gearbox_mbs.workflows.study import TILT_DEG, tilt_deviation  # the one definition (also used by the sweep adapter)
 from gearbox_mbs.catalog.scenarios import baseline
 
 MESH = "pinion-gear"
@@ -37,7 +37,7 @@ def scenario(level: str = "coarse", tilt_deg: float = TILT_DEG):
 if __name__ == "__main__":
     import matplotlib.pyplot as plt
 
-    from gearbox_mbs.plotting import results_spectra_figure
+    from gearbox_mbs.post.plotting import results_spectra_figure
     from gearbox_mbs.simulation import Simulation
 
     res = Simulation(gearbox("coarse"), scenario("full"), housing="rigid").run()

@@ -3,7 +3,7 @@
 Computes, per tilt, the lines the seed discusses: the mesh force of each half at the mesh frequency and at
 the output shaft frequency (7.81 Hz at 600 rpm), the L/R phase of that low-frequency line, and (with a
 flexible housing) the largest housing acceleration at the mesh frequency — all from the steady-state window
-with :mod:`gearbox_mbs.signal`. The same sweep runs in parallel and resumably through
+with :mod:`gearbox_mbs.post.signal`. The same sweep runs in parallel and resumably through
 ``gearbox-mbs sweep models/sweeps/tilt_sweep.toml``; this script is the direct, sequential version.
 
 Usage::
@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from gearbox_mbs import signal as sig
+from gearbox_mbs.post import signal as sig
 from gearbox_mbs.catalog.scenarios import baseline, tilt_0p03deg
 
 TILTS_DEG = tuple(float(v) for v in np.linspace(0.0, 0.03, 7))    # 0, 0.005, …, 0.03°
@@ -41,7 +41,7 @@ def line_metrics(res, mesh: str = MESH) -> dict:
 
     Parameters
     ----------
-    res : :class:`gearbox_mbs.results.Results`
+    res : :class:`gearbox_mbs.post.results.Results`
         A finished run (metadata with ``mesh_frequency_hz``, ``steady_start``, ``shaft_speed_ratios``).
     mesh : str
         Gear pair name of the channels.

@@ -1,5 +1,5 @@
 """Compiled (numba) kernel of the sliced half-mesh force law — the same arithmetic as
-:meth:`gearbox_mbs.mesh_force.SlicedHalfMesh.force` / ``jacobian`` (fast path), for speed inside Exudyn.
+:meth:`gearbox_mbs.contact.mesh_force.SlicedHalfMesh.force` / ``jacobian`` (fast path), for speed inside Exudyn.
 
 Tested against the numpy implementation (tests/test_mesh_force.py, tests/test_linear_formulation.py).
 ``cache=True``: compiled once per machine into the ``numba/`` folder of the per-user cache

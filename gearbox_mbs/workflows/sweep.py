@@ -4,7 +4,7 @@ A *sweep* is a base parameter dict plus parameters to vary, given in a TOML file
 defining ``SWEEP``, a dict of the same shape) beside the scenarios::
 
     name = "tilt_sweep"
-    runner = "gearbox_mbs.sweep_runners:run_scenario_case"   # importable "package.module:function"
+    runner = "gearbox_mbs.workflows.sweep_runners:run_scenario_case"   # importable "package.module:function"
     scenario = "baseline"          # a bundled scenario, or a script path; params["scenario"] of the runner
     seed = 20261212                                          # root of every random stream
 
@@ -61,7 +61,7 @@ from gearbox_mbs.errors import ParameterError, check_bool, check_choice, check_i
 from gearbox_mbs.io import (FolderLock, check_writable_folder, remove_stale_temporaries, save_csv_atomic,
                             save_figure_atomic, save_json_atomic)
 
-DEFAULT_RUNNER = "gearbox_mbs.sweep_runners:run_scenario_case"
+DEFAULT_RUNNER = "gearbox_mbs.workflows.sweep_runners:run_scenario_case"
 STATUSES = ("ok", "failed", "crashed")
 _RESERVED = ("case_id", "status", "draw", "error")
 _DISTRIBUTIONS = {"uniform": ("low", "high"), "normal": ("mean", "std"), "loguniform": ("low", "high"),

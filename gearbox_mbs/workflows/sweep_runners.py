@@ -1,4 +1,4 @@
-"""Case runners for :mod:`gearbox_mbs.sweep`: the scenario adapter for gearbox studies, and a fast reference.
+"""Case runners for :mod:`gearbox_mbs.workflows.sweep`: the scenario adapter for gearbox studies, and a fast reference.
 
 A runner is ``f(params: dict, seed: int[, workdir=Path][, sweep_dir=Path]) -> dict`` of scalar metrics.
 
@@ -37,7 +37,7 @@ def amplitude_at(x, t, f_hz: float) -> float:
     The mean is removed, a Hann window applied and the discrete-time Fourier transform evaluated exactly at
     ``f_hz`` (no bin rounding), divided by the window's coherent gain: ``A`` for ``A cos(2π f t + φ)``; the
     negative-frequency image is removed to first order. Lines closer than ~2/T (T = record length) leak into
-    each other. This is :func:`gearbox_mbs.signal.phase_at` on a time grid.
+    each other. This is :func:`gearbox_mbs.post.signal.phase_at` on a time grid.
 
     Parameters
     ----------
@@ -61,7 +61,7 @@ def amplitude_at(x, t, f_hz: float) -> float:
     dt = np.diff(t)
     if dt.min() <= 0 or np.ptp(dt) > 1e-6 * dt.mean():
         raise ValueError("amplitude_at needs a uniform, increasing time grid")
-    from gearbox_mbs.signal import phase_at
+    from gearbox_mbs.post.signal import phase_at
 
     return phase_at(x, 1.0 / dt.mean(), f_hz)[0]
 
@@ -280,15 +280,15 @@ STANDARD_KEYS = ("level", "housing", "housing_element", "formulation", "t_end_s"
 def standard_deviations(p: dict, defaults: dict | None = None) -> tuple:
     """``HalfDeviation`` objects from the sweep's deviation parameters (popped from ``p``).
 
-    Built by the one definition of the study deviations (:func:`gearbox_mbs.study.tilt_deviation`,
-    :func:`~gearbox_mbs.study.eccentricity_deviation`, :func:`~gearbox_mbs.study.crowning_deviations`):
+    Built by the one definition of the study deviations (:func:`gearbox_mbs.workflows.study.tilt_deviation`,
+    :func:`~gearbox_mbs.workflows.study.eccentricity_deviation`, :func:`~gearbox_mbs.workflows.study.crowning_deviations`):
     ``tilt_deg`` [°] on (``tilt_gear``, ``tilt_half``), in the plane of action (``tilt_plane`` = "in", or
     "out"), turning with the gear (``tilt_rotating`` = true) or fixed in space; ``eccentricity_m`` [m] on
     (``eccentric_gear``, ``eccentric_half``) at ``eccentricity_phase_deg`` [°]; ``crowning_m`` [m] lead
     crowning on both halves of ``crowning_gear`` (acts on both flanks). Zero values give no deviation.
-    Parameters not given take ``defaults`` (default :data:`gearbox_mbs.study.SEED_DEVIATIONS`).
+    Parameters not given take ``defaults`` (default :data:`gearbox_mbs.workflows.study.SEED_DEVIATIONS`).
     """
-    from gearbox_mbs import study
+    from gearbox_mbs.workflows import study
     d = dict(study.SEED_DEVIATIONS if defaults is None else defaults)
     devs = []
     tilt = check_real("tilt_deg", p.pop("tilt_deg", 0.0), -5.0, 5.0, unit="deg")
@@ -369,10 +369,10 @@ def run_scenario_case(params: dict, seed: int, workdir: Path | None = None, swee
       pops ``level`` ("full"), ``housing`` ("rigid"), ``housing_element`` (None: the level's default, tet10),
       ``formulation`` ("linear"),
       ``t_end_s``, ``mesh`` (first mesh) and the deviation
-      parameters of :func:`standard_deviations` (defaults: :data:`gearbox_mbs.study.SEED_DEVIATIONS`, the
+      parameters of :func:`standard_deviations` (defaults: :data:`gearbox_mbs.workflows.study.SEED_DEVIATIONS`, the
       scenario scripts' definition — output gear, half L, tilt turning with the gear), adds those
       deviations to the scenario's own, applies the
-      remaining parameters as :class:`~gearbox_mbs.scenario.Scenario` fields (``speed_rpm``, ``torque``, …),
+      remaining parameters as :class:`~gearbox_mbs.inputs.scenario.Scenario` fields (``speed_rpm``, ``torque``, …),
       and runs :class:`~gearbox_mbs.simulation.Simulation` (the results file goes to ``workdir``).
     """
     p = dict(params)
@@ -408,7 +408,7 @@ def _precheck_scenario(params: dict, sweep_dir: Path | None) -> None:
     import dataclasses
 
     from gearbox_mbs.errors import ParameterError, check_choice
-    from gearbox_mbs.scenario import Scenario
+    from gearbox_mbs.inputs.scenario import Scenario
     scenario = params.get("scenario")
     if not scenario:
         raise ValueError('the sweep needs scenario = "NAME" (bundled) or "FILE.py" for run_scenario_case')

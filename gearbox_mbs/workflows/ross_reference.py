@@ -29,7 +29,7 @@ from gearbox_mbs.fem.shaft_fe import UX, UY
 from gearbox_mbs.mbs.linear_model import GearLoad, assemble_linear_model, integrate_linear
 from gearbox_mbs.mbs.linear_modes import campbell as _campbell
 from gearbox_mbs.mbs.linear_modes import natural_frequencies
-from gearbox_mbs.scenario import Scenario, SolverSettings, ramp
+from gearbox_mbs.inputs.scenario import Scenario, SolverSettings, ramp
 
 CHANNELS = ("gear1.x", "gear1.y", "gear2.x", "gear2.y", "mesh_deflection")
 #: condensation cut-offs of the time-response case [Hz]: with the constant mesh stiffness the gearbox default

@@ -107,8 +107,8 @@ class MeasuredSignal:
         return self.values.size / self.fs_hz
 
     def steady(self, t_start_s: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
-        """(times [s], samples [unit]) from ``t_start_s`` [s] on (:func:`gearbox_mbs.signal.steady_window`)."""
-        from gearbox_mbs.signal import steady_window
+        """(times [s], samples [unit]) from ``t_start_s`` [s] on (:func:`gearbox_mbs.post.signal.steady_window`)."""
+        from gearbox_mbs.post.signal import steady_window
         x = steady_window(self.values, self.fs_hz, t_start_s, t0_s=self.t0_s)
         return self.t0_s + (self.values.size - x.size + np.arange(x.size)) / self.fs_hz, x
 

@@ -90,8 +90,8 @@ class Results:
         {``frequency_hz``, ``amplitude``, ``label``, ``phase_rad``} (label None for unexplained lines),
         ``status`` (the run's; a run that is not 'ok' also gives a one-line warning: its record ends early).
         """
-        from gearbox_mbs import signal as sig
-        from gearbox_mbs.field_data import operating_point
+        from gearbox_mbs.post import signal as sig
+        from gearbox_mbs.post.field_data import operating_point
 
         if not self.ok:
             import warnings
@@ -118,11 +118,11 @@ class Results:
         Parameters
         ----------
         channels : a channel name or a list of them (same unit)
-        kind : ``"time"`` (time histories, :func:`gearbox_mbs.plotting.results_time_figure`) or
-            ``"spectrum"`` (labelled steady-state spectra, :func:`gearbox_mbs.plotting.results_spectra_figure`)
+        kind : ``"time"`` (time histories, :func:`gearbox_mbs.post.plotting.results_time_figure`) or
+            ``"spectrum"`` (labelled steady-state spectra, :func:`gearbox_mbs.post.plotting.results_spectra_figure`)
         options : passed to that function (``t_start``/``t_end`` [s]; ``fmax_hz`` [Hz], ``time_trace``, ``ax`` …)
         """
-        from gearbox_mbs import plotting
+        from gearbox_mbs.post import plotting
         from gearbox_mbs.errors import check_choice
 
         kind = check_choice("kind", kind, ("time", "spectrum"))

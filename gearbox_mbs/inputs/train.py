@@ -10,7 +10,7 @@ import math
 from dataclasses import dataclass, field, replace
 
 from gearbox_mbs.errors import ParameterError, check_bool, check_choice, check_int, check_real
-from gearbox_mbs.params.gears import GearPair, HelicalGear, HerringboneGear, Material, check_name
+from gearbox_mbs.inputs.gears import GearPair, HelicalGear, HerringboneGear, Material, check_name
 
 
 @dataclass(frozen=True)

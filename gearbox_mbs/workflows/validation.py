@@ -166,7 +166,7 @@ ISO_TR_6336_30_EXAMPLE1 = {"c_prime_th": 17.856, "c_prime": 12.370, "c_gamma_alp
 
 def _iso_example1_pair():
     """ISO/TR 6336-30 Example 1: z 17/103, m_n 8 mm, β 15.8°, b 100 mm, a 500 mm, x 0.145/0, rack D."""
-    from gearbox_mbs.params.gears import ISO53_RACKS, GearPair, HelicalGear
+    from gearbox_mbs.inputs.gears import ISO53_RACKS, GearPair, HelicalGear
     ha, hf, rho = ISO53_RACKS["D"]
     kw = dict(normal_module=0.008, helix_angle=math.radians(15.8), face_width=0.100, addendum_coef=ha,
               dedendum_coef=hf, root_radius_coef=rho)
@@ -178,7 +178,7 @@ def _seed002_pair(face_width: float | None = None):
     """Seed 002/003 pair (gearbox_mbs.catalog.gearboxes.seed002_gears), optionally with another face width [m]."""
     from dataclasses import replace
 
-    from gearbox_mbs.params.gears import GearPair
+    from gearbox_mbs.inputs.gears import GearPair
     from gearbox_mbs.catalog.gearboxes.seed002_gears import gear_pair
     pair = gear_pair()
     if face_width is None:
@@ -238,7 +238,7 @@ def path_of_contact_by_construction(z1: int, z2: int, a: float, db1: float, da1:
 
 def _path_of_contact() -> Comparison:
     from gearbox_mbs.geometry.involute import pair_geometry
-    from gearbox_mbs.params.gears import GearPair, HelicalGear
+    from gearbox_mbs.inputs.gears import GearPair, HelicalGear
 
     def pair(z1, z2, beta_deg, x1=0.0, x2=0.0, internal=False):
         kw = dict(normal_module=0.004, helix_angle=math.radians(beta_deg), face_width=0.04)
@@ -479,7 +479,7 @@ def _power_split_statics() -> Comparison:
 
 # ------------------------------------------------------------------------------------------- signal
 def _spectrum_refined_peak() -> Comparison:
-    from gearbox_mbs import signal as sig
+    from gearbox_mbs.post import signal as sig
     fs, n, amp = 5000.0, 10000, 3.0
     df = fs / n
     t = np.arange(n) / fs
@@ -494,7 +494,7 @@ def _spectrum_refined_peak() -> Comparison:
 
 # ------------------------------------------------------------------------------------- Exudyn (mbs/)
 def _uniform_shaft():
-    from gearbox_mbs.params.train import Shaft, ShaftSegment
+    from gearbox_mbs.inputs.train import Shaft, ShaftSegment
     return Shaft("s", (0.0, 0.0), (ShaftSegment(0.0, 1.75, 0.34),), n_elements=40)
 
 
@@ -520,7 +520,7 @@ def _shaft_free() -> Comparison:
 
 def _gearbox_statics() -> Comparison:
     from gearbox_mbs.geometry.involute import pair_geometry
-    from gearbox_mbs.scenario import Scenario, SolverSettings
+    from gearbox_mbs.inputs.scenario import Scenario, SolverSettings
     from gearbox_mbs.simulation import Simulation
     from gearbox_mbs.catalog.gearboxes import seed002_gearbox as seed
     gb = seed.gearbox(input_elements=8, output_elements=8, slices_per_half=4, friction=0.0, stiffness_shape="mean")
@@ -542,7 +542,7 @@ def rigid_limit_runs():
 
     from gearbox_mbs.geometry.involute import pair_geometry
     from gearbox_mbs.reduced.lumped_pair import LumpedPair
-    from gearbox_mbs.scenario import Scenario, SolverSettings
+    from gearbox_mbs.inputs.scenario import Scenario, SolverSettings
     from gearbox_mbs.simulation import Simulation
     from gearbox_mbs.catalog.gearboxes import seed002_gearbox as seed
     # shafts 50× stiffer and 80× lighter (torsional modes far above the mesh), bearings 1000× stiffer
@@ -568,7 +568,7 @@ def rigid_limit_runs():
 
 
 def _rigid_limit() -> Comparison:
-    from gearbox_mbs.signal import line_component
+    from gearbox_mbs.post.signal import line_component
     res, ref, model = rigid_limit_runs()
     t0, fm = 0.06, model.mesh_frequency
     dte = 0.5 * (res["dte.pinion-gear.L"] + res["dte.pinion-gear.R"])

@@ -2,8 +2,8 @@
 
 from __future__ import annotations
 
-from gearbox_mbs import signal as sig
-from gearbox_mbs.field_data import operating_point
+from gearbox_mbs.post import signal as sig
+from gearbox_mbs.post.field_data import operating_point
 
 
 def results_spectra_figure(results, channels, *, labels=None, fmax_hz: float | None = None, n_peaks: int = 12,
@@ -12,7 +12,7 @@ def results_spectra_figure(results, channels, *, labels=None, fmax_hz: float | N
 
     Parameters
     ----------
-    results : :class:`~gearbox_mbs.results.Results` (its metadata gives GMF, shaft frequencies [Hz] and the
+    results : :class:`~gearbox_mbs.post.results.Results` (its metadata gives GMF, shaft frequencies [Hz] and the
         start of the steady-state window [s])
     channels : channel names, e.g. ``["mesh_force.pinion-gear.L", "mesh_force.pinion-gear.R"]``
     labels : legend entries (default: the channel names)
@@ -57,7 +57,7 @@ def results_time_figure(results, channels, *, labels=None, t_start: float | None
 
     Parameters
     ----------
-    results : :class:`~gearbox_mbs.results.Results`
+    results : :class:`~gearbox_mbs.post.results.Results`
     channels : channel names; labels : legend entries (default: the channel names)
     t_start, t_end : time range shown [s] (default: the whole run)
     ax : axes to draw into; ``None`` = a new figure

@@ -260,7 +260,7 @@ class SlicedHalfMesh:
     mu : Coulomb friction coefficient [-] (0 = off)
     s_eps : smoothing length of the friction sign through the pitch point [m]
     spin_sign : sign of the spin of gear 1 (sliding direction) [-]
-    compiled : evaluate ``force``/``jacobian`` with the numba kernel :mod:`gearbox_mbs.mesh_kernel`
+    compiled : evaluate ``force``/``jacobian`` with the numba kernel :mod:`gearbox_mbs.contact.mesh_kernel`
         (same arithmetic; needs a :class:`TabulatedStiffness`)
     jacobian_assumes_contact : :meth:`jacobian` / :meth:`jacobian_small` treat every slice off its back flank
         as in drive contact — a Newton iteration matrix for modified Newton that already holds the mesh stiffness
@@ -550,7 +550,7 @@ class SlicedHalfMesh:
                 float(self.mu), self._bf, self._bh, float(self.half_backlash), float(self.damping_ratio_coef))
 
     def _kernel(self, t, q, q_t, want_jac, f_q=1.0, f_qt=0.0):
-        from gearbox_mbs.mesh_kernel import mesh_eval
+        from gearbox_mbs.contact.mesh_kernel import mesh_eval
 
         pn1, pn2, on1, on2 = self.nominal(t)
         # the gap needs the actual spin angles (the kernel computes them again internally)
@@ -561,7 +561,7 @@ class SlicedHalfMesh:
                          bool(self.jacobian_assumes_contact))
 
     def _kernel_small(self, t, w, w_t, want_jac, f_q=1.0, f_qt=0.0):
-        from gearbox_mbs.mesh_kernel import mesh_eval_small
+        from gearbox_mbs.contact.mesh_kernel import mesh_eval_small
 
         pn1, pn2, on1, on2 = self.nominal(t)
         w = np.asarray(w, float)
@@ -718,7 +718,7 @@ class SlicedHalfMesh:
 
     def _channels_compiled(self, t, W, W_t) -> dict[str, np.ndarray]:
         """:meth:`channels_small` with the slice forces of every step from one numba call (same arithmetic)."""
-        from gearbox_mbs.mesh_kernel import slice_history
+        from gearbox_mbs.contact.mesh_kernel import slice_history
 
         W = np.ascontiguousarray(W, float)
         W_t = np.ascontiguousarray(W_t, float)

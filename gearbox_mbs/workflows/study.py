@@ -4,7 +4,7 @@ One call (:func:`run_study`, CLI ``gearbox-mbs study``) runs the cases of :data:
 tilt 0.03°, eccentricity 0.2 mm, lead crowning 0.02 mm with each of them, the two field operating points (and
 optionally the tilt sweep) — from the bundled scenario scripts (:mod:`gearbox_mbs.catalog.scenarios`), saves each case's results
 file ``OUT/<case>.npz`` (a case whose file already holds a finished run of the same set-up is skipped:
-resume), reads every spectral number with :mod:`gearbox_mbs.signal` (:func:`case_metrics`) and writes, atomically,
+resume), reads every spectral number with :mod:`gearbox_mbs.post.signal` (:func:`case_metrics`) and writes, atomically,
 
 - ``OUT/study_table.csv`` / ``.md`` — the seed's tables (mesh force and housing acceleration at the mesh
   frequency, crowning reductions, low-frequency lines, L/R phase) with our numbers beside the seed's and a
@@ -14,7 +14,7 @@ resume), reads every spectral number with :mod:`gearbox_mbs.signal` (:func:`case
 
 The module also holds the **one definition of the seed's deviations** (:func:`tilt_deviation`,
 :func:`eccentricity_deviation`, :func:`crowning_deviations`, defaults in :data:`SEED_DEVIATIONS`): the scenario
-scripts and the sweep adapter (:func:`gearbox_mbs.sweep_runners.standard_deviations`) both build them here.
+scripts and the sweep adapter (:func:`gearbox_mbs.workflows.sweep_runners.standard_deviations`) both build them here.
 It imports no scenario script at module level (they import it).
 """
 
@@ -228,7 +228,7 @@ def run_case(name: str, settings: StudySettings, out_dir, quiet: bool = True) ->
 
 
 def sweep_case(params: dict, seed: int) -> dict:
-    """Runner for :func:`gearbox_mbs.sweep.run_sweep` (parallel study): one case, results into ``out_dir``."""
+    """Runner for :func:`gearbox_mbs.workflows.sweep.run_sweep` (parallel study): one case, results into ``out_dir``."""
     s = StudySettings(level=params["level"], housing=params["housing"], t_end=params["t_end"],
                       steady_start=params["steady_start"], housing_element=params.get("housing_element"),
                       formulation=params.get("formulation", "linear"))
@@ -244,7 +244,7 @@ F_2691_HZ = 26.91    # the seed's "contact-ratio" line, at its 250 Hz mesh frequ
 
 
 def case_metrics(res) -> dict:
-    """Every number the tables need from one result (all spectra via :mod:`gearbox_mbs.signal`).
+    """Every number the tables need from one result (all spectra via :mod:`gearbox_mbs.post.signal`).
 
     Returns a flat dict: ``gmf_hz``, ``f_in_hz``, ``f_out_hz``, ``df_hz`` (bin spacing of the steady
     window); per half h ∈ {L, R}: ``mean_{h}_n`` (mean normal mesh force), ``axial_{h}_n`` (mean axial
@@ -257,7 +257,7 @@ def case_metrics(res) -> dict:
     R against L at f_out); housing (NaN without one): ``hacc_gmf_ms2`` (largest single-axis amplitude at GMF
     over the seat sensors), ``hacc_gmf_channel``, ``hacc_fout_ms2``.
     """
-    from gearbox_mbs import signal as sig
+    from gearbox_mbs.post import signal as sig
     md = res.metadata
     gmf = float(md["mesh_frequency_hz"])
     rpm = float(md["scenario"]["speed_rpm"])
@@ -601,7 +601,7 @@ def figure_low_frequency(results: dict):
     """Low-frequency mesh-force spectra (0 … 60 Hz) of both halves for perfect gears, tilt and eccentricity."""
     from matplotlib.figure import Figure
 
-    from gearbox_mbs import signal as sig
+    from gearbox_mbs.post import signal as sig
     names = [c for c in ("perfect", "tilt", "eccentricity") if c in results]
     fig = Figure(figsize=(10, 3.2 * max(len(names), 1)))
     axes = np.atleast_1d(fig.subplots(max(len(names), 1), 1))
@@ -691,7 +691,7 @@ def run_study(cases="all", settings: StudySettings | None = None, out_dir="out/s
     cases : str or list — case names, ``"all"`` (:data:`CASES`), ``"tilt_sweep"``
     settings : :class:`StudySettings` (default: coarse level, coarse housing, 1.5 s)
     out_dir : output folder
-    workers : parallel worker processes (>1: the local executor of :mod:`gearbox_mbs.sweep`) [-]
+    workers : parallel worker processes (>1: the local executor of :mod:`gearbox_mbs.workflows.sweep`) [-]
     quiet : no progress bar
     figures : also write the PNG figures
     """
@@ -714,7 +714,7 @@ def run_study(cases="all", settings: StudySettings | None = None, out_dir="out/s
 
 def _run_study_locked(names, settings, out: Path, workers: int, quiet: bool, figures: bool, t_start: float):
     from gearbox_mbs.io import save_bytes_atomic, save_csv_atomic
-    from gearbox_mbs.results import Results
+    from gearbox_mbs.post.results import Results
     info = {n: {"status": "ok", "skipped": True, "wall_s": 0.0} for n in names if finished(results_path(out, n), settings)}
     todo = [n for n in names if n not in info]
     if todo and settings.housing != "rigid":
@@ -759,8 +759,8 @@ def _run_study_locked(names, settings, out: Path, workers: int, quiet: bool, fig
 
 def _run_parallel(todo, settings: StudySettings, out: Path, workers: int, quiet: bool) -> dict:
     """Run ``todo`` on the sweep engine's local process pool (one case per task); records in OUT/sweep/."""
-    from gearbox_mbs.sweep import case_path, load_records, run_sweep, sweep_from_dict
-    sw = sweep_from_dict({"name": "study", "runner": "gearbox_mbs.study:sweep_case",
+    from gearbox_mbs.workflows.sweep import case_path, load_records, run_sweep, sweep_from_dict
+    sw = sweep_from_dict({"name": "study", "runner": "gearbox_mbs.workflows.study:sweep_case",
                           "base": {"level": settings.level, "housing": settings.housing, "t_end": settings.t_end,
                                    "steady_start": settings.steady_start, "out_dir": str(out.resolve()),
                                    "formulation": settings.formulation,

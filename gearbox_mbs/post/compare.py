@@ -1,11 +1,11 @@
 """Simulated vs measured spectra: gear line by gear line, by order, with units and quantities checked.
 
-:func:`compare_signals` takes two :class:`~gearbox_mbs.field_data.MeasuredSignal` (the simulated one usually
+:func:`compare_signals` takes two :class:`~gearbox_mbs.post.field_data.MeasuredSignal` (the simulated one usually
 read from a results file) and analyses each *on its own terms*: its own steady-state window, its own
 operating point (GMF and shaft frequencies — two rigs may differ in teeth and speed) and, after converting
 known units to SI (mm/s² → m/s², kN → N …), the same quantity on both sides (a force is not compared with an
 acceleration unless asked for). With a GMF, each side's gear lines are fitted together by least squares
-(:func:`gearbox_mbs.signal.fit_gear_lines`: no leakage between neighbouring lines) up to the same mesh order,
+(:func:`gearbox_mbs.post.signal.fit_gear_lines`: no leakage between neighbouring lines) up to the same mesh order,
 and the lines are paired by label (``1xGMF`` with ``1xGMF``, ``1xGMF-1xf2`` with ``1xGMF-1xf2`` whatever the
 speeds); the largest peaks the gear lines do not explain are paired by order f/GMF (by frequency without a
 GMF) and never with a gear line of another label. Each pair gives the frequency and order errors and the
@@ -19,9 +19,9 @@ from typing import Mapping, Sequence
 
 import numpy as np
 
-from gearbox_mbs import signal as sig
+from gearbox_mbs.post import signal as sig
 from gearbox_mbs.errors import ParameterError, check_choice, check_real
-from gearbox_mbs.field_data import MeasuredSignal, to_si
+from gearbox_mbs.post.field_data import MeasuredSignal, to_si
 
 __all__ = ["LineMatch", "SpectrumComparison", "match_peaks", "normalisation_factor", "compare_signals",
            "NORMALISE_MODES", "check_quantities"]
@@ -45,7 +45,7 @@ class LineMatch:
     sim_snr_db, meas_snr_db : float [dB] or None
         Line over its local noise floor (gear lines only).
     below_floor : bool
-        On either side the line is within :data:`gearbox_mbs.signal.FLOOR_MARGIN_DB` of its noise floor (a
+        On either side the line is within :data:`gearbox_mbs.post.signal.FLOOR_MARGIN_DB` of its noise floor (a
         noise-level value there, not a line).
     """
 
@@ -401,7 +401,7 @@ def compare_signals(sim: MeasuredSignal, meas: MeasuredSignal, *, mesh_frequency
     allow_mixed_quantities : bool
         Compare e.g. a force with an acceleration anyway.
     n_sidebands, n_shaft_harmonics : int
-        Extent of the gear-line table (:func:`gearbox_mbs.signal.gear_lines`).
+        Extent of the gear-line table (:func:`gearbox_mbs.post.signal.gear_lines`).
     """
     check_choice("normalise", normalise, NORMALISE_MODES)
     notices = list(check_quantities(sim, meas, allow_mixed=allow_mixed_quantities))

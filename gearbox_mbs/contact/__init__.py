@@ -1,0 +1,1 @@
+"""The sliced mesh contact law: forces, Jacobian and its numba kernel."""
