@@ -16,6 +16,7 @@ from __future__ import annotations
 import os
 import sys
 from pathlib import Path
+from gearbox_mbs.errors import ParameterError
 
 #: environment variable naming the cache folder (read at every call: set it any time before the work)
 ENV_VAR = "GEARBOX_MBS_CACHE_DIR"
@@ -52,7 +53,6 @@ def folder(cache_dir, kind: str) -> Path | None:
 
 def set_root(path) -> Path:
     """Use ``path`` as the cache folder of this process and the processes it starts (``--cache-dir``)."""
-    from gearbox_mbs.errors import ParameterError
     p = Path(path).expanduser().absolute()
     if p.exists() and not p.is_dir():
         raise ParameterError("--cache-dir", str(path), "is a file: give a folder")

@@ -10,6 +10,7 @@ import tempfile
 from pathlib import Path
 
 import numpy as np
+from gearbox_mbs.errors import ParameterError
 
 
 def _atomic(path: str | os.PathLike, write, suffix: str = "") -> Path:
@@ -167,7 +168,6 @@ def check_output_paths(inputs=(), npz=(), **paths) -> None:
     — for the options named in ``npz`` — an existing file that is not an ``.npz`` archive (it would be replaced
     by one). Raises the OSError the atomic writers would raise only after the computation, or a
     :class:`~gearbox_mbs.errors.ParameterError`; the CLI turns either into one line and exit 2."""
-    from gearbox_mbs.errors import ParameterError
     seen = {}
     for option, path in paths.items():
         if path is None:
@@ -213,7 +213,6 @@ def check_writable_folder(option: str, folder, value=None) -> Path:
 
     Raises NotADirectoryError (a file on the path) or :class:`~gearbox_mbs.errors.ParameterError` (``option`` =
     ``value``, default the folder: cannot be written) before any work is done."""
-    from gearbox_mbs.errors import ParameterError
     folder = Path(folder)
     existing = folder
     for cand in (folder, *folder.parents):
@@ -260,7 +259,6 @@ class FolderLock:
         self._file = None
 
     def __enter__(self):
-        from gearbox_mbs.errors import ParameterError
         self.folder.mkdir(parents=True, exist_ok=True)
         try:
             if os.name == "nt":

@@ -13,10 +13,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from gearbox_mbs.errors import ParameterError, check_bool, check_choice, check_int, check_real
+from gearbox_mbs.errors import check_bool, check_choice, check_int, check_real, ParameterError
+from gearbox_mbs.fem.housing import default_element, ELEMENTS, load_housing
+from gearbox_mbs.inputs.scenario import Scenario, SolverSettings
 from gearbox_mbs.inputs.train import GearTrain
 from gearbox_mbs.post.results import Results
-from gearbox_mbs.inputs.scenario import Scenario, SolverSettings
 
 HOUSINGS = ("rigid", "coarse", "full")
 #: 'linear': linear FE rotors about the nominal spin + nonlinear sliced meshes (one sparse superelement);
@@ -64,7 +65,6 @@ def resolve_housing_element(housing, element):
     """The finite element ('tet4' | 'tet10') of ``housing`` ('rigid' | a mesh level | a reduced housing), or
     None for the rigid housing; ``element`` None = the level's default
     (:func:`gearbox_mbs.fem.housing.default_element`) or the reduced housing's own element."""
-    from gearbox_mbs.fem.housing import ELEMENTS, default_element
 
     if element is not None:
         check_choice("housing_element", element, ELEMENTS)
@@ -145,7 +145,6 @@ class Simulation:
         if self.housing is None or (isinstance(self.housing, str) and self.housing == "rigid"):
             return None
         if isinstance(self.housing, str):
-            from gearbox_mbs.fem.housing import load_housing
 
             return load_housing(self.housing, element=self.housing_element)
         return self.housing

@@ -9,7 +9,8 @@ import pytest
 
 from gearbox_mbs.cli import main
 from gearbox_mbs.errors import ParameterError
-from gearbox_mbs.inputs.gears import GearPair, HelicalGear, HerringboneGear, Material
+from gearbox_mbs.inputs.gears import GearPair, HelicalGear, HerringboneGear
+from gearbox_mbs.inputs.material import Material
 
 GEOMETRY_KEYS = {"alpha_t_deg", "d1", "d2", "db1", "db2", "da1", "da2", "center_distance", "eps_alpha", "eps_beta",
                  "eps_gamma", "beta_b_deg"}

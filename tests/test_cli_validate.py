@@ -167,8 +167,9 @@ def test_planetary_modes_reference_does_not_inherit_a_builder_slip(monkeypatch):
     from gearbox_mbs.reduced import planetary
 
     orig = planetary.build_model
-    monkeypatch.setattr(planetary, "build_model",
-                        lambda p: orig(p.with_(inertia_ring=2.0 * p.inertia_ring)))
+    slipped = lambda p: orig(p.with_(inertia_ring=2.0 * p.inertia_ring))  # noqa: E731
+    monkeypatch.setattr(planetary, "build_model", slipped)   # the route inside modal_analysis
+    monkeypatch.setattr(vc, "build_model", slipped)          # the case's own route
     res = vc.run_case(vc.CASES["planetary-modes"])
     assert res.status == "fail" and res.deviation > 1e-4, res
 

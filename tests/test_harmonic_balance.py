@@ -6,7 +6,7 @@ import pytest
 from helpers import _duffing_roots, duffing
 from gearbox_mbs.reduced.backlash import dead_zone, dead_zone_derivative
 from gearbox_mbs.reduced.continuation import ContinuationSettings, continue_frc
-from gearbox_mbs.reduced.harmonic_balance import FourierSeries, HarmonicBalance, PeriodicSystem
+from gearbox_mbs.reduced.harmonic_balance import HarmonicBalance
 from gearbox_mbs.reduced.pair_models import HerringbonePairParameters, SdofPairParameters
 from gearbox_mbs.reduced.stability import FloquetAnalyzer, classify
 

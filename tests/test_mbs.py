@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from gearbox_mbs.geometry.involute import pair_geometry
-from helpers import BEARINGS, mean_mesh_and_bearing_forces
+from helpers import mean_mesh_and_bearing_forces
 from gearbox_mbs.inputs.train import Shaft, ShaftSegment
 from gearbox_mbs.post.results import Results
 from gearbox_mbs.inputs.scenario import Scenario, SolverSettings

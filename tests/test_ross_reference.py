@@ -194,9 +194,8 @@ def test_gear_body_and_linear_mesh_parameters_are_validated():
         train.with_(gears=helical)
     with pytest.raises(ParameterError, match="n_elements"):
         R.GearedRotor(n_elements=9)
-    with pytest.raises(ParameterError, match="shear_modulus"):
-        R.RefMaterial(shear_modulus=200e9)
-    assert R.RefMaterial().poisson_ratio == pytest.approx(211 / 162.4 - 1)
+    # the benchmark gives E and G; ν = E/(2G) − 1 must give back G = 81.2 GPa
+    assert R.ROSS_STEEL.shear_modulus == pytest.approx(81.2e9, rel=1e-12)
 
 
 def test_nonlinear_builder_refuses_the_linear_mesh_law():

@@ -13,7 +13,7 @@ import pytest
 import scipy.linalg as sla
 import scipy.sparse as sps
 
-from gearbox_mbs.fem.shaft_fe import NODE_DOF, PHI, TX, TY, UX, element_matrices, gyroscopic_matrix, shaft_matrices
+from gearbox_mbs.fem.shaft_fe import NODE_DOF, PHI, TY, UX, element_matrices, gyroscopic_matrix, shaft_matrices
 from gearbox_mbs.fem.substructuring import craig_bampton
 
 SECTION = dict(stiffness=np.diag([1e9, 3e8, 3e8, 2e6, 1e6, 1e6]), mass_per_length=10.0,

@@ -6,8 +6,9 @@ import scipy.sparse.linalg as sla
 
 from gearbox_mbs.fem import tet_fe
 from gearbox_mbs.fem.mesh import tet_volumes
+from gearbox_mbs.inputs.material import Material
 
-STEEL = tet_fe.Material(200e9, 0.285, 7850.0)
+STEEL = Material(200e9, 0.285, 7850.0)
 
 
 def box_mesh(L, b, h, nx, ny, nz, jitter=0.0, seed=0):

@@ -42,7 +42,7 @@ def line_fit_vs_dft():
 
 
 def speed_and_lines():
-    fs, z, rpm = 25600.0, 23, 2000.0
+    fs, rpm = 25600.0, 2000.0
     f1, gmf = rpm / 60.0, 23 * rpm / 60.0
     t = np.arange(int(fs * 2.0)) / fs
     lines = {(1, 0): 1.0, (2, 0): 0.4, (3, 0): 0.15, (1, -1): 0.1, (1, 1): 0.08, (2, -2): 0.05, (0, 1): 0.2}

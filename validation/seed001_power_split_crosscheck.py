@@ -25,7 +25,7 @@ from dataclasses import replace
 
 import numpy as np
 
-from gearbox_mbs.inputs.gears import Material
+from gearbox_mbs.inputs.material import Material
 from gearbox_mbs.inputs.train import GearTrain
 from gearbox_mbs.reduced.power_split import PowerSplitModel, simulate, static_solution
 from gearbox_mbs.inputs.scenario import Scenario, SolverSettings

@@ -25,7 +25,8 @@ ROOT = Path(__file__).resolve().parents[1]
 if str(ROOT) not in sys.path:
     sys.path.insert(0, str(ROOT))
 
-from gearbox_mbs.fem.tet_fe import Material, stiffness_mass, to_quadratic  # noqa: E402
+from gearbox_mbs.fem.tet_fe import stiffness_mass, to_quadratic  # noqa: E402
+from gearbox_mbs.inputs.material import Material
 
 ALPHA = math.radians(20.0)
 B = 12.0           # face width [m_n]

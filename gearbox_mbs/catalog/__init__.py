@@ -19,6 +19,7 @@ import importlib.util
 import sys
 from pathlib import Path
 from types import ModuleType
+from gearbox_mbs.errors import ParameterError, ScriptError
 
 SCENARIO_DIR = Path(__file__).resolve().parent / "scenarios"
 
@@ -41,7 +42,6 @@ def load_scenario(name_or_path) -> ModuleType:
     :class:`FileNotFoundError`; a file that is not a ``.py`` script (e.g. a sweep's ``.toml``) →
     ParameterError; a script that fails to import → :class:`~gearbox_mbs.errors.ScriptError` (``file:line``).
     """
-    from gearbox_mbs.errors import ParameterError
     text = str(name_or_path)
     suffix = Path(text).suffix.lower()
     if suffix == ".toml":
@@ -81,7 +81,6 @@ def import_file_module(path, name: str) -> ModuleType:
     """
     if name in sys.modules:
         return sys.modules[name]
-    from gearbox_mbs.errors import ScriptError
     spec = importlib.util.spec_from_file_location(name, path)
     mod = importlib.util.module_from_spec(spec)
     sys.modules[name] = mod
@@ -101,7 +100,6 @@ def call_script(mod: ModuleType, fn, *args, **kwargs):
     a :class:`~gearbox_mbs.errors.ScriptError` naming its ``file:line``. A
     :class:`~gearbox_mbs.errors.ParameterError` (a value the script passed to us) and the ValueErrors of a
     bundled script (one-line messages of ours) pass unchanged."""
-    from gearbox_mbs.errors import ParameterError, ScriptError
     try:
         return fn(*args, **kwargs)
     except ParameterError:

@@ -24,10 +24,11 @@ from pathlib import Path
 
 import numpy as np
 
-from gearbox_mbs.cache import USER_CACHE, folder, load_verified
-from gearbox_mbs.errors import check_choice, check_int
-from gearbox_mbs.fem.mesh import BASE_NAME, SEAT_NAMES, TetMesh, surface_node_weights, to_quadratic_mesh
-from gearbox_mbs.fem.tet_fe import STEEL, Material, stiffness_mass
+from gearbox_mbs.cache import folder, load_verified, USER_CACHE
+from gearbox_mbs.errors import check_choice, check_int, ParameterError
+from gearbox_mbs.fem.mesh import BASE_NAME, SEAT_NAMES, surface_node_weights, TetMesh, to_quadratic_mesh
+from gearbox_mbs.fem.tet_fe import stiffness_mass
+from gearbox_mbs.inputs.material import Material, SEED002_STEEL
 from gearbox_mbs.io import load_npz, save_npz_atomic
 
 CACHE_VERSION = 1
@@ -147,7 +148,6 @@ def resolve_solver(solver: str = "auto") -> str:
     if solver == "auto":
         return available_solvers()[0]
     if not _importable(solver):
-        from gearbox_mbs.errors import ParameterError
         raise ParameterError("solver", solver, f"is not installed here; available: {', '.join(available_solvers())}")
     return solver
 
@@ -606,7 +606,7 @@ def _load(path: Path) -> ReducedHousing:
         reduction_s=float(meta["reduction_s"]), cached=True, cache_file=str(path))
 
 
-def reduce_housing(mesh: TetMesh, n_modes: int = 30, material: Material = STEEL,
+def reduce_housing(mesh: TetMesh, n_modes: int = 30, material: Material = SEED002_STEEL,
                    base_name: str = BASE_NAME, seat_names=SEAT_NAMES, cache_dir=DEFAULT_CACHE_DIR,
                    use_cache: bool = True, matrices=None, element: str = "tet4",
                    solver: str = "auto") -> ReducedHousing:

@@ -21,11 +21,15 @@ from pathlib import Path
 
 import numpy as np
 
-from gearbox_mbs.cache import USER_CACHE, folder, load_verified
-from gearbox_mbs.fem.craig_bampton import ReducedHousing, reduce_housing
-from gearbox_mbs.fem.housing_geometry import LEVEL_SIZE_M, MESH_DIR, HousingGeometry, build, sha256
-from gearbox_mbs.fem.mesh import BASE_NAME, SEAT_NAMES, MeshError, TetMesh, load_mesh, to_quadratic_mesh
-from gearbox_mbs.fem.tet_fe import STEEL, Material, stiffness_mass
+from gearbox_mbs.cache import folder, load_verified, USER_CACHE
+from gearbox_mbs.errors import check_int
+from gearbox_mbs.fem.craig_bampton import reduce_housing, ReducedHousing
+from gearbox_mbs.fem.housing_geometry import build, HousingGeometry, LEVEL_SIZE_M, MESH_DIR, sha256
+from gearbox_mbs.fem.mesh import (BASE_NAME, load_mesh, MeshError, SEAT_NAMES, surface_node_weights, TetMesh,
+                                  to_quadratic_mesh)
+from gearbox_mbs.fem.tet_fe import stiffness_mass
+from gearbox_mbs.inputs.material import Material, SEED002_STEEL
+from gearbox_mbs.io import load_npz, save_bytes_atomic, save_npz_atomic
 
 LEVELS = ("coarse", "full")
 ELEMENTS = ("tet4", "tet10")
@@ -54,7 +58,6 @@ def _generated_mesh(level: str, cache_dir) -> Path:
     if path.is_file() and load_verified(path, sha256, lambda h: stamp.is_file() and h == stamp.read_text().strip()):
         return path
     build(level, path)
-    from gearbox_mbs.io import save_bytes_atomic
     save_bytes_atomic(stamp, sha256(path).encode())
     return path
 
@@ -86,7 +89,7 @@ def load_tet_mesh(level_or_file="coarse", seat_names=SEAT_NAMES, base_name: str 
                      length_unit_m=length_unit_m)
 
 
-def load_housing(level_or_file="coarse", n_modes: int = 30, material: Material = STEEL,
+def load_housing(level_or_file="coarse", n_modes: int = 30, material: Material = SEED002_STEEL,
                  seat_names=SEAT_NAMES, base_name: str = BASE_NAME, length_unit_m: float = 1.0,
                  cache_dir=USER_CACHE, use_cache: bool = True, element: str = "tet4") -> ReducedHousing:
     """Reduced (Craig–Bampton) housing of a mesh level or file.
@@ -131,7 +134,6 @@ def rbe2_transformation(mesh: TetMesh, clamped: str | None = BASE_NAME, rigid_se
     T : (3n, nq) CSR matrix; index : dict name → slice of q for each rigid set
     """
     import scipy.sparse as sp
-    from gearbox_mbs.fem.mesh import surface_node_weights
 
     n = mesh.n_nodes
     role = -np.ones(n, dtype=np.int64)          # -1 free, -2 clamped, k rigid set k
@@ -164,7 +166,7 @@ def rbe2_transformation(mesh: TetMesh, clamped: str | None = BASE_NAME, rigid_se
     return T, index
 
 
-def full_fe_frequencies(mesh: TetMesh, n: int = 10, material: Material = STEEL,
+def full_fe_frequencies(mesh: TetMesh, n: int = 10, material: Material = SEED002_STEEL,
                         clamped: str | None = BASE_NAME, rigid_sets=SEAT_NAMES, matrices=None,
                         centres: dict | None = None) -> np.ndarray:
     """Lowest ``n`` eigenfrequencies [Hz] of the full FE model (sparse shift-invert Lanczos).
@@ -196,7 +198,7 @@ def _fe_cache_path(cache_dir, mesh_hash, material, n, clamped, rigid) -> Path:
     return folder(cache_dir, "housing") / f"fe_{hashlib.sha256(key.encode()).hexdigest()[:20]}.npz"
 
 
-def summary(level_or_file="coarse", n_modes: int = 30, n_freq: int = 10, material: Material = STEEL,
+def summary(level_or_file="coarse", n_modes: int = 30, n_freq: int = 10, material: Material = SEED002_STEEL,
             seat_names=SEAT_NAMES, base_name: str = BASE_NAME, length_unit_m: float = 1.0,
             cache_dir=USER_CACHE, use_cache: bool = True, element: str = "tet4") -> dict:
     """The ``gearbox-mbs housing`` figures: mesh size, full vs reduced frequencies, timing.
@@ -210,8 +212,6 @@ def summary(level_or_file="coarse", n_modes: int = 30, n_freq: int = 10, materia
     ``reduction_s`` [s] (of the reduction as computed, also when loaded from cache), ``cached``,
     ``load_s`` [s] (wall time of this call's reduction step), ``n_modes``, ``n_static``, ``mass_kg``.
     """
-    from gearbox_mbs.errors import check_int
-    from gearbox_mbs.io import load_npz, save_npz_atomic
 
     n_freq = check_int("n_freq", n_freq, 1, 100)
     mesh = load_tet_mesh(level_or_file, seat_names, base_name, length_unit_m)

@@ -26,6 +26,7 @@ from dataclasses import asdict, dataclass
 from pathlib import Path
 
 from gearbox_mbs.fem.mesh import BASE_NAME, SEAT_NAMES
+from gearbox_mbs.io import save_bytes_atomic
 
 #: package data folder of the committed mesh(es) and their registry
 MESH_DIR = Path(__file__).resolve().parents[1] / "catalog" / "meshes"
@@ -217,7 +218,6 @@ def sha256(path) -> str:
 def write_registry(entries: list[dict]) -> Path:
     """Write ``registry.json`` of :data:`MESH_DIR` (committed meshes: file, sha256, unit, counts, level)."""
     reg = {"length_unit": "m", "meshes": entries}
-    from gearbox_mbs.io import save_bytes_atomic
     return save_bytes_atomic(MESH_DIR / "registry.json", (json.dumps(reg, indent=2) + "\n").encode())
 
 

@@ -17,6 +17,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
+from gearbox_mbs.fem.tet_fe import TET10_EDGES, to_quadratic
 
 #: the four seat interfaces of the seed 002/003 gearbox housing and its mounting base
 SEAT_NAMES = ("seat-input-fixed", "seat-input-floating", "seat-output-a", "seat-output-b")
@@ -224,7 +225,6 @@ def to_quadratic_mesh(mesh: TetMesh) -> TetMesh:
     Corner nodes keep their indices (0 … n−1), so node sets, sensors and surface triangles of the linear
     mesh stay valid.
     """
-    from gearbox_mbs.fem.tet_fe import TET10_EDGES, to_quadratic
 
     if mesh.tets.shape[1] == 10:
         return mesh

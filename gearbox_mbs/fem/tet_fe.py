@@ -11,48 +11,11 @@ M = Ms ⊗ I₃ (scalar consistent mass times the 3×3 identity) exactly.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
 
 import numpy as np
 import scipy.sparse as sp
 
-from gearbox_mbs.errors import check_real
-
-
-@dataclass(frozen=True)
-class Material:
-    """Isotropic linear-elastic material.
-
-    Parameters
-    ----------
-    youngs_modulus : E [Pa]
-    poisson_ratio : ν [-]
-    density : ρ [kg/m³]
-    """
-
-    youngs_modulus: float = 200e9
-    poisson_ratio: float = 0.285
-    density: float = 7850.0
-
-    def __post_init__(self):
-        check_real("youngs_modulus", self.youngs_modulus, 0, None, lo_open=True, unit="Pa")
-        check_real("poisson_ratio", self.poisson_ratio, -1, 0.5, lo_open=True, hi_open=True)
-        check_real("density", self.density, 0, None, lo_open=True, unit="kg/m^3")
-
-    def elasticity(self) -> np.ndarray:
-        """6×6 isotropic elasticity matrix D [Pa] (Voigt, engineering shear strains)."""
-        E, nu = self.youngs_modulus, self.poisson_ratio
-        lam = E * nu / ((1 + nu) * (1 - 2 * nu))
-        mu = E / (2 * (1 + nu))
-        D = np.zeros((6, 6))
-        D[:3, :3] = lam
-        D[np.arange(3), np.arange(3)] += 2 * mu
-        D[np.arange(3, 6), np.arange(3, 6)] = mu
-        return D
-
-
-#: the seed 002/003 housing material (E, ν from seed 002; ρ of steel)
-STEEL = Material()
+from gearbox_mbs.inputs.material import SEED002_STEEL, Material
 
 
 def shape_gradients(points: np.ndarray, tets: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -152,7 +115,7 @@ def to_quadratic(points: np.ndarray, tets: np.ndarray) -> tuple[np.ndarray, np.n
     return np.vstack([points, mid]), t10
 
 
-def stiffness_mass(points: np.ndarray, tets: np.ndarray, material: Material = STEEL
+def stiffness_mass(points: np.ndarray, tets: np.ndarray, material: Material = SEED002_STEEL
                    ) -> tuple[sp.csr_matrix, sp.csr_matrix]:
     """Assemble global stiffness K [N/m] and consistent mass M [kg] of 4- or 10-node tetrahedra.
 
@@ -197,7 +160,7 @@ def stiffness_mass(points: np.ndarray, tets: np.ndarray, material: Material = ST
     return K, M
 
 
-def element_stresses(points, tets, u, material: Material = STEEL) -> np.ndarray:
+def element_stresses(points, tets, u, material: Material = SEED002_STEEL) -> np.ndarray:
     """Constant stress (ne, 6) [Pa] per linear element from nodal displacements ``u`` (3n,) [m]."""
     tets = np.asarray(tets)[:, :4]
     grads, _ = shape_gradients(np.asarray(points, float), tets)

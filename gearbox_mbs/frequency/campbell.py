@@ -15,14 +15,15 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from gearbox_mbs.errors import ParameterError, check_int, check_real
+from gearbox_mbs.errors import check_int, check_real, ParameterError
+from gearbox_mbs.frequency.harmonic import shaft_labels
+from gearbox_mbs.frequency.linearisation import exact_ratios, mesh_periods
+from gearbox_mbs.frequency.modes import modes_at
 
 
 def excitation_orders(model, n_harmonics: int = 4) -> list:
     """(label, order per drive revolution) of the GMF harmonics of every mesh and the first shaft orders of the
     linear model ``model``."""
-    from gearbox_mbs.frequency.harmonic import shaft_labels
-    from gearbox_mbs.frequency.linearisation import exact_ratios, mesh_periods
 
     train = model.train
     out = []
@@ -143,7 +144,6 @@ def campbell(state, speeds_rpm, n_modes: int = 20, n_harmonics: int = 4) -> Camp
     ``speed_rpm``, ``f_hz``, ``damping_ratio``, ``dominant`` (component with the largest energy share),
     ``share``, ``moving`` (largest kinetic share), ``spring`` (largest strain share).
     """
-    from gearbox_mbs.frequency.modes import modes_at
 
     speeds = np.asarray(speeds_rpm, float)
     if speeds.ndim != 1 or len(speeds) < 2 or np.any(np.diff(speeds) <= 0):

@@ -42,8 +42,11 @@ import numpy as np
 import scipy.sparse as sps
 import scipy.sparse.linalg as spla
 
-from gearbox_mbs.errors import ParameterError, check_int, check_real
+from gearbox_mbs.errors import check_choice, check_int, check_real, ParameterError
 from gearbox_mbs.fem.shaft_fe import PHI
+from gearbox_mbs.frequency.linearisation import exact_ratios, mesh_periods
+from gearbox_mbs.frequency.radiation import SurfaceRadiation
+from gearbox_mbs.mbs.housing import interface_sign, sensor_node
 
 AXES = ("x", "y", "z")
 #: harmonic solution methods (see :func:`harmonic_sweep`)
@@ -74,7 +77,6 @@ def excitation_lines(state, n_harmonics: int = 4, n_sidebands: int = 3, n_shaft_
     """GMF harmonics 1 … ``n_harmonics`` of the first mesh and, when the excitation period is longer than the
     mesh period (deviations that follow the shaft angles), their sidebands ±1 … ``n_sidebands`` and the shaft
     orders 1 … ``n_shaft_orders`` of every shaft — those that are harmonics of the period."""
-    from gearbox_mbs.frequency.linearisation import exact_ratios, mesh_periods
 
     train = state.model.train
     mesh = train.meshes[0]
@@ -240,7 +242,6 @@ def harmonic_sweep(state, speeds_rpm, lines=None, method: str = "periodic", n_co
     quiet : no progress bar
     keep_solution : also return ``sweep.solution[i]`` = (harmonics h, complex peak physical coordinates (n_h, n))
     """
-    from gearbox_mbs.errors import check_choice
 
     t0 = time.perf_counter()
     method = check_choice("method", method, METHODS)
@@ -302,7 +303,6 @@ def harmonic_sweep(state, speeds_rpm, lines=None, method: str = "periodic", n_co
     h_obj = model.housing
     sensors, erp_op = {}, None
     if h_obj is not None:
-        from gearbox_mbs.mbs.housing import interface_sign, sensor_node
 
         hrows = np.arange(min(model.seat_offsets.values()), n)
         sign = interface_sign(h_obj)
@@ -311,7 +311,6 @@ def harmonic_sweep(state, speeds_rpm, lines=None, method: str = "periodic", n_co
                 node = sensor_node(h_obj, b.seat)
                 sensors[b.seat] = h_obj.mode_basis[3 * node:3 * node + 3, :] * sign[None, :]
         if housing_erp:
-            from gearbox_mbs.frequency.radiation import SurfaceRadiation
 
             erp_op = SurfaceRadiation.of_housing(h_obj)
     d = model.offsets[model.drive_node] + PHI

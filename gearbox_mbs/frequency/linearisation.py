@@ -46,9 +46,11 @@ import numpy as np
 import scipy.sparse as sps
 import scipy.sparse.linalg as spla
 
-from gearbox_mbs.errors import ParameterError, check_int
+from gearbox_mbs.contact.mesh_force import SlicedHalfMesh
+from gearbox_mbs.errors import check_int, ParameterError
 from gearbox_mbs.fem.shaft_fe import NODE_DOF
 from gearbox_mbs.mbs.builder import shaft_ratios
+from gearbox_mbs.mbs.linear_model import assemble_linear_model
 
 #: largest number of static solves over one excitation period [-]
 MAX_GRID = 1 << 17
@@ -255,7 +257,6 @@ def _flank_normal(model, law):
 def linear_model(train, scenario, housing=None, compiled: bool | None = None):
     """The linear formulation of ``train`` at ``scenario``'s final speed as a full FE system (no condensation),
     the speed ramp removed (a constant speed)."""
-    from gearbox_mbs.mbs.linear_model import assemble_linear_model
 
     sc = scenario.with_(speed_ramp_s=0.0) if scenario.speed_ramp_s else scenario
     return assemble_linear_model(train, sc, housing=housing, cutoff_hz=None,
@@ -284,7 +285,6 @@ def loaded_state(model, points_per_cycle: int | None = None, max_iter: int = 60)
     if points_per_cycle is None:
         points_per_cycle = POINTS_PER_CYCLE if cycles <= 4 else LONG_PERIOD_PER_CYCLE
     ppc = check_int("points_per_cycle", points_per_cycle, 8, 8192)
-    from gearbox_mbs.contact.mesh_force import SlicedHalfMesh
 
     for hm in model.half_meshes:
         if not isinstance(hm.law, SlicedHalfMesh):

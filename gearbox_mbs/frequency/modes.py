@@ -26,7 +26,10 @@ import scipy.sparse as sps
 import scipy.sparse.linalg as spla
 
 from gearbox_mbs.errors import check_int, check_real
-from gearbox_mbs.fem.shaft_fe import NODE_DOF, PHI, TX, TY, UX, UY, UZ, shaft_matrices
+from gearbox_mbs.fem.shaft_fe import NODE_DOF, PHI, shaft_matrices, TX, TY, UX, UY, UZ
+from gearbox_mbs.fem.vtu import save_vtu_atomic
+from gearbox_mbs.mbs.builder import shaft_sections
+from gearbox_mbs.mbs.housing import interface_sign, RAYLEIGH_DEFAULT, seat_coordinate_matrices
 
 #: dense eigensolver up to this many coordinates (first-order form twice as large)
 DENSE_MAX = 400
@@ -134,7 +137,6 @@ def component_matrices(state, omega: float | None = None) -> dict:
     state : :class:`~gearbox_mbs.frequency.linearisation.LoadedState`
     omega : drive speed for the mean mesh stiffness [rad/s] (default: the state's Ω₀)
     """
-    from gearbox_mbs.mbs.builder import shaft_sections
 
     model = state.model
     train = model.train
@@ -170,7 +172,6 @@ def component_matrices(state, omega: float | None = None) -> dict:
                 Kc = Kc + _place(n, [b.node + TX, b.node + TY], tilt[b.name] * np.eye(2))
             out[f"bearing:{b.name}/{part}"] = (Kc, None)
     if model.housing is not None:
-        from gearbox_mbs.mbs.housing import RAYLEIGH_DEFAULT, seat_coordinate_matrices
 
         Mh, Kh, _ = seat_coordinate_matrices(model.housing, *RAYLEIGH_DEFAULT)
         idx = np.arange(min(model.seat_offsets.values()), n)
@@ -274,8 +275,6 @@ def write_modes_vtu(state, modes: Modes, path) -> object:
     """
     import meshio
 
-    from gearbox_mbs.fem.vtu import save_vtu_atomic
-    from gearbox_mbs.mbs.housing import interface_sign
 
     model = state.model
     pts, cells, base = [], [], 0

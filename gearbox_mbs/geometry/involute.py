@@ -14,7 +14,10 @@ import numpy as np
 from scipy.optimize import brentq
 
 from gearbox_mbs.errors import ParameterError
-from gearbox_mbs.inputs.gears import GearPair, HelicalGear, as_helical
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:   # annotations only: inputs.gears validates a pair with this module
+    from gearbox_mbs.inputs.gears import GearPair, HelicalGear
 
 #: smallest normal tip thickness accepted, as a fraction of m_n (0.2 m_n is the usual design limit)
 MIN_TIP_THICKNESS_COEF = 0.2
@@ -119,6 +122,12 @@ class PairGeometry:
         return asdict(self)
 
 
+def _helical(gear):
+    """The helical gear standing for one half of ``gear`` (the left half of a herringbone gear)."""
+    halves = getattr(gear, "halves", None)
+    return halves[0] if halves else gear
+
+
 def pair_geometry(pair: GearPair) -> PairGeometry:
     """ISO 21771 geometry of ``pair`` (one helix half for a herringbone pair).
 
@@ -126,7 +135,7 @@ def pair_geometry(pair: GearPair) -> PairGeometry:
     zero-backlash distance (interference), transverse contact ratio below 1, undercut, tip too thin,
     ring tip inside its base circle.
     """
-    g1, g2 = as_helical(pair.pinion), as_helical(pair.gear)
+    g1, g2 = _helical(pair.pinion), _helical(pair.gear)
     internal = g2.internal
     z1, z2 = g1.teeth, g2.teeth
     zs2 = -z2 if internal else z2

@@ -12,7 +12,9 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field, fields, replace
 
-from gearbox_mbs.errors import ParameterError, check_bool, check_choice, check_int, check_real
+from gearbox_mbs.errors import check_bool, check_choice, check_int, check_real, ParameterError
+from gearbox_mbs.geometry.involute import pair_geometry
+from gearbox_mbs.inputs.material import Material
 
 #: ISO 53 basic racks: name → (addendum h_aP/m_n, dedendum h_fP/m_n, root radius ρ_fP/m_n).
 ISO53_RACKS: dict[str, tuple[float, float, float]] = {
@@ -21,37 +23,6 @@ ISO53_RACKS: dict[str, tuple[float, float, float]] = {
     "C": (1.0, 1.25, 0.25),
     "D": (1.0, 1.40, 0.39),
 }
-
-
-@dataclass(frozen=True)
-class Material:
-    """Isotropic elastic material.
-
-    Parameters
-    ----------
-    youngs_modulus : Young's modulus E [Pa]
-    poisson_ratio : Poisson's ratio ν [-]
-    density : mass density ρ [kg/m³]
-    name : label only
-    """
-
-    youngs_modulus: float = 206e9
-    poisson_ratio: float = 0.3
-    density: float = 7850.0
-    name: str = "steel"
-
-    def __post_init__(self):
-        check_real("youngs_modulus", self.youngs_modulus, 1e6, 1e13, unit="Pa")
-        check_real("poisson_ratio", self.poisson_ratio, 0.0, 0.5, hi_open=True)
-        check_real("density", self.density, 1.0, 1e5, unit="kg/m³")
-
-    @property
-    def shear_modulus(self) -> float:
-        """G = E / (2 (1 + ν)) [Pa]."""
-        return self.youngs_modulus / (2.0 * (1.0 + self.poisson_ratio))
-
-
-STEEL = Material()
 
 
 def check_name(field_name: str, name) -> str:
@@ -234,8 +205,6 @@ class GearPair:
             check_real("center_distance", self.center_distance, 0.0, 50.0, lo_open=True, unit="m")
         check_name("name", self.name)
         # geometric feasibility (cannot mesh, contact ratio, undercut, tip thickness) is checked here
-        from gearbox_mbs.geometry.involute import pair_geometry
-
         pair_geometry(self)
 
     @property

@@ -6,7 +6,8 @@ import math
 from dataclasses import dataclass, field, replace
 from typing import Any, Mapping
 
-from gearbox_mbs.errors import ParameterError, check_bool, check_choice, check_int, check_real
+from gearbox_mbs.errors import check_bool, check_choice, check_int, check_real, ParameterError
+from gearbox_mbs.geometry.deviations import HalfDeviation
 
 RAMP_SHAPES = ("cosine", "linear")
 METHODS = ("generalized-alpha", "newmark")
@@ -131,7 +132,6 @@ class Scenario:
             check_real("steady_start", self.steady_start, 0.0, self.t_end, hi_open=True, unit="s")
         if not isinstance(self.solver, SolverSettings):
             raise ParameterError("solver", type(self.solver).__name__, "must be a SolverSettings")
-        from gearbox_mbs.geometry.deviations import HalfDeviation
 
         if not isinstance(self.deviations, Mapping):
             raise ParameterError("deviations", self.deviations,

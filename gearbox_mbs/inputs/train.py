@@ -9,8 +9,9 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field, replace
 
-from gearbox_mbs.errors import ParameterError, check_bool, check_choice, check_int, check_real
-from gearbox_mbs.inputs.gears import GearPair, HelicalGear, HerringboneGear, Material, check_name
+from gearbox_mbs.errors import check_bool, check_choice, check_int, check_real, ParameterError
+from gearbox_mbs.inputs.gears import check_name, GearPair, HelicalGear, HerringboneGear
+from gearbox_mbs.inputs.material import Material
 
 
 @dataclass(frozen=True)

@@ -19,16 +19,17 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from gearbox_mbs.contact.mesh_force import half_mesh_geometry, LinearSpurMesh, SlicedHalfMesh, TabulatedStiffness
 from gearbox_mbs.errors import ParameterError
-from gearbox_mbs.geometry.deviations import half_normal_backlash, slice_gap_flanks
+from gearbox_mbs.geometry.deviations import half_normal_backlash, HalfDeviation, slice_gap_flanks
 from gearbox_mbs.geometry.involute import pair_geometry
 from gearbox_mbs.geometry.iso6336 import iso6336_stiffness
 from gearbox_mbs.geometry.slices import HelixSlices, normal_sign
-from gearbox_mbs.mbs.laws import AxialTorque, CombinedLaw, SpeedDrive, TiltSpring
-from gearbox_mbs.mbs.shaft import P_REF_Z, nearest_node, node_positions, section_properties
-from gearbox_mbs.contact.mesh_force import SlicedHalfMesh, TabulatedStiffness, half_mesh_geometry
-from gearbox_mbs.inputs.train import GearTrain
 from gearbox_mbs.inputs.scenario import Scenario
+from gearbox_mbs.inputs.train import GearTrain
+from gearbox_mbs.mbs.housing import add_housing
+from gearbox_mbs.mbs.laws import AxialTorque, CombinedLaw, SpeedDrive, TiltSpring
+from gearbox_mbs.mbs.shaft import nearest_node, node_positions, P_REF_Z, section_properties
 
 
 @dataclass
@@ -280,7 +281,6 @@ def _linear_spur_law(mesh, geom, gears, shafts, drive_sign: int, layout: TrainLa
     """The bilateral linear spring of a spur mesh of law 'linear' (:class:`~gearbox_mbs.contact.mesh_force.LinearSpurMesh`)
     at the pitch point, as the handle of its one half; damping c = 2ζ √(k m_eq), m_eq of the two gears'
     polar inertias on the line of action."""
-    from gearbox_mbs.contact.mesh_force import LinearSpurMesh
 
     (lab, _, zc1), = gears[0].halves
     (_, _, zc2), = gears[1].halves
@@ -387,7 +387,6 @@ def build_model(train: GearTrain, scenario: Scenario, housing=None, drive_freque
     # ---------------- housing (optional) and bearings
     handles = None
     if housing is not None:
-        from gearbox_mbs.mbs.housing import add_housing
 
         handles = add_housing(mbs, housing, show=show, formulation=housing_formulation)
     bearing_objects = {}
@@ -478,7 +477,6 @@ def gear_eccentricity_deviations(train: GearTrain, eccentricity: dict, deviation
     -------
     dict mesh name → tuple of :class:`~gearbox_mbs.geometry.deviations.HalfDeviation`
     """
-    from gearbox_mbs.geometry.deviations import HalfDeviation
 
     names = {g.name for g in train.gears}
     for g in eccentricity:

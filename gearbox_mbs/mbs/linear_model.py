@@ -31,19 +31,22 @@ one ``NodeGenericODE2``; bearing forces and housing accelerations are recovered 
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
 from typing import Callable, Sequence
 
 import numpy as np
 import scipy.sparse as sps
 
-from gearbox_mbs.fem.shaft_fe import NODE_DOF, PHI, TX, TY, UX, UZ, gyroscopic_matrix, shaft_matrices
-from gearbox_mbs.mbs.postprocess import add_load_and_centre_channels, add_mesh_channels, speed_nodes
-from gearbox_mbs.mbs.builder import (TrainLayout, check_coast_friction, check_seat, drive_gains, mesh_laws,
-                                     shaft_sections, train_layout)
-from gearbox_mbs.inputs.train import GearTrain
+from gearbox_mbs.fem.shaft_fe import gyroscopic_matrix, NODE_DOF, PHI, shaft_matrices, TX, TY, UX, UZ
+from gearbox_mbs.fem.substructuring import craig_bampton
 from gearbox_mbs.inputs.scenario import Scenario
+from gearbox_mbs.inputs.train import GearTrain
+from gearbox_mbs.mbs.builder import (check_coast_friction, check_seat, drive_gains, mesh_laws, shaft_sections,
+                                     train_layout, TrainLayout)
+from gearbox_mbs.mbs.housing import interface_sign, RAYLEIGH_DEFAULT, seat_coordinate_matrices
+from gearbox_mbs.mbs.matrices import sparse_container
+from gearbox_mbs.mbs.postprocess import add_load_and_centre_channels, add_mesh_channels, speed_nodes
+from gearbox_mbs.mbs.solve import run_with_progress, settings_for, time_step
 
 AXES = ("x", "y", "z")
 #: default cut-off of the fixed-interface modes kept by the condensation [Hz] (≈ 10× the seed gearbox's 4×GMF;
@@ -193,9 +196,7 @@ def assemble_linear_model(train: GearTrain, scenario: Scenario, housing=None, dr
         below this frequency [Hz]; None = integrate the full FE system
     loads : external loads on gears (:class:`GearLoad`), besides the scenario's drive and load torques
     """
-    from gearbox_mbs.fem.substructuring import craig_bampton
 
-    from gearbox_mbs.mbs.housing import RAYLEIGH_DEFAULT, seat_coordinate_matrices
 
     check_coast_friction(train, scenario)
     layout = train_layout(train)
@@ -500,8 +501,6 @@ def integrate_linear(model: LinearModel, solver, t_end: float, quiet: bool = Fal
     import exudyn as exu
     import exudyn.itemInterface as eii
 
-    from gearbox_mbs.mbs.matrices import sparse_container
-    from gearbox_mbs.mbs.solve import run_with_progress, settings_for, time_step
 
     dt = time_step(model, solver)
     n_steps = int(round(t_end / dt))
@@ -588,7 +587,6 @@ def linear_channels(model: LinearModel, raw: dict) -> dict:
     out[f"torque.{model.drive_node[0]}"] = -model.gains["k_p"] * wd[:, PHI] - model.gains["k_d"] * wtd[:, PHI]
     add_load_and_centre_channels(out, model, t, lambda key: co[key][0][:, :3])
     if raw.get("housing_acc") is not None and model.housing_sensors:
-        from gearbox_mbs.mbs.housing import interface_sign
 
         qtt = raw["housing_acc"] * interface_sign(model.housing)[None, :]      # Craig–Bampton coordinates
         psi = model.housing.mode_basis

@@ -13,6 +13,7 @@ import math
 import numpy as np
 
 from gearbox_mbs.fem.shaft_fe import NODE_DOF, PHI, UZ
+from gearbox_mbs.frequency.modes import complex_modes
 
 
 def natural_frequencies(model, speed_rpm: float | None = None, n_modes: int = 24, f_min: float = 1.0) -> dict:
@@ -30,7 +31,6 @@ def natural_frequencies(model, speed_rpm: float | None = None, n_modes: int = 24
     ``energy`` (kinetic-energy shares ``lateral`` (u_x, u_y, θ_x, θ_y) /
     ``axial`` (u_z) / ``torsional`` (spin) per mode) and ``n_dof``.
     """
-    from gearbox_mbs.frequency.modes import complex_modes
 
     scale = 1.0 if speed_rpm is None else speed_rpm / model.scenario.speed_rpm
     lam, V = complex_modes(model.M, scale * model.G, model.K, n_modes, f_min_hz=f_min)

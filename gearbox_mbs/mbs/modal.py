@@ -5,8 +5,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from gearbox_mbs.mbs.shaft import P_REF_Z, node_positions, section_properties
 from gearbox_mbs.inputs.train import Shaft
+from gearbox_mbs.mbs.shaft import node_positions, P_REF_Z, section_properties
 
 
 def shaft_frequencies(shaft: Shaft, supports=(), n_modes: int = 6, point_masses=()) -> np.ndarray:

@@ -36,6 +36,8 @@ from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
+from gearbox_mbs.io import load_npz
+from gearbox_mbs.post.signal import steady_window
 
 __all__ = ["MeasuredSignal", "read_signal", "read_signals", "channel_names", "results_hints", "operating_point",
            "unit_quantity", "to_si", "SUPPORTED_EXTENSIONS"]
@@ -108,7 +110,6 @@ class MeasuredSignal:
 
     def steady(self, t_start_s: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
         """(times [s], samples [unit]) from ``t_start_s`` [s] on (:func:`gearbox_mbs.post.signal.steady_window`)."""
-        from gearbox_mbs.post.signal import steady_window
         x = steady_window(self.values, self.fs_hz, t_start_s, t0_s=self.t0_s)
         return self.t0_s + (self.values.size - x.size + np.arange(x.size)) / self.fs_hz, x
 
@@ -640,7 +641,6 @@ def _npz_default(names: list[str]) -> str | None:
 def _scan_npz(path: Path, fs_hz) -> _Contents:
     import zipfile
 
-    from gearbox_mbs.io import load_npz
     if not zipfile.is_zipfile(path):
         _fail(path, "is not an .npz file (not a zip archive)")
     try:
@@ -749,7 +749,6 @@ def results_hints(path) -> dict:
     path = Path(path)
     if path.suffix.lower() != ".npz" or not path.is_file():
         return {}
-    from gearbox_mbs.io import load_npz
     try:
         _, meta = load_npz(path)
     except Exception:  # not ours: read_signal reports the real problem

@@ -6,7 +6,10 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from gearbox_mbs.errors import check_choice
 from gearbox_mbs.io import load_npz, save_npz_atomic
+from gearbox_mbs.post import plotting, signal as sig
+from gearbox_mbs.post.field_data import operating_point
 
 #: 'ok': the run reached its end time; 'failed': the solver stopped (data up to the time reached);
 #: 'interrupted': stopped by the user (Ctrl-C / SIGINT) — data up to the time reached
@@ -42,7 +45,6 @@ class Results:
     stats: dict = field(default_factory=dict)
 
     def __post_init__(self):
-        from gearbox_mbs.errors import check_choice
         check_choice("status", self.status, STATUSES)
 
     @property
@@ -90,8 +92,6 @@ class Results:
         {``frequency_hz``, ``amplitude``, ``label``, ``phase_rad``} (label None for unexplained lines),
         ``status`` (the run's; a run that is not 'ok' also gives a one-line warning: its record ends early).
         """
-        from gearbox_mbs.post import signal as sig
-        from gearbox_mbs.post.field_data import operating_point
 
         if not self.ok:
             import warnings
@@ -122,8 +122,6 @@ class Results:
             ``"spectrum"`` (labelled steady-state spectra, :func:`gearbox_mbs.post.plotting.results_spectra_figure`)
         options : passed to that function (``t_start``/``t_end`` [s]; ``fmax_hz`` [Hz], ``time_trace``, ``ax`` …)
         """
-        from gearbox_mbs.post import plotting
-        from gearbox_mbs.errors import check_choice
 
         kind = check_choice("kind", kind, ("time", "spectrum"))
         names = [channels] if isinstance(channels, str) else list(channels)

@@ -25,11 +25,12 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from gearbox_mbs.errors import ParameterError, check_choice, check_int, check_real
+from gearbox_mbs.errors import check_choice, check_int, check_real, ParameterError
 from gearbox_mbs.io import load_npz, save_npz_atomic
 from gearbox_mbs.reduced import rk4_kernels as rk
-from gearbox_mbs.reduced.dynamics_classify import CLASS_CODES, boundary_cells, classify_samples, fractions
-from gearbox_mbs.reduced.planetary import OperatingPoint, StarTrainParameters, build_model
+from gearbox_mbs.reduced.dynamics_classify import boundary_cells, CLASS_CODES, classify_samples, fractions
+from gearbox_mbs.reduced.planetary import build_model, OperatingPoint, StarTrainParameters
+from gearbox_mbs.reduced.random_excitation import draw_cells, RandomSpec
 
 __all__ = ["MapSpec", "MapResult", "compute_map", "PLANES"]
 
@@ -202,7 +203,6 @@ def cell_batch(model, params: StarTrainParameters, spec: MapSpec, idx: np.ndarra
     b = np.full(n, model.b_hat)
     omega, torque = _omega_torque(model, speed, power)
     if random is not None:
-        from gearbox_mbs.reduced.random_excitation import draw_cells
         draws = draw_cells(random, idx, spec.n_periods)                 # (n, n_periods) in the parameter's unit
         if random.parameter == "zeta":
             zeta = draws
@@ -445,3 +445,33 @@ def plot_bifurcation(res: BifurcationResult, ax=None):
         ax2.set_ylabel("λ₁ [1/period]")
         ax2.set_xlabel(res.parameter)
     return fig
+
+
+def random_basin_fractions(params, map_spec, random_spec: RandomSpec, n_realisations: int = 3, *,
+                           quiet: bool = True, backend: str = "numba") -> dict:
+    """Basin fractions over independent realisations with 95 % confidence half-widths.
+
+    The half-width is 1.96 s / sqrt(R) over R realisations (s: sample standard deviation); with R = 1 it is
+    the binomial 1.96 sqrt(p(1−p)/n_cells), a lower bound because neighbouring cells are correlated.
+
+    Parameters
+    ----------
+    params : star train parameters; map_spec : map specification (usually the state plane)
+    random_spec : random parameter (its seed is offset by the realisation number)
+    n_realisations : R [-]
+    """
+    R = check_int("n_realisations", n_realisations, 1, 1000)
+    fr = []
+    for r in range(R):
+        res = compute_map(params, map_spec, random=dataclasses.replace(random_spec, seed=random_spec.seed + r),
+                          quiet=quiet, backend=backend)
+        fr.append(res.fractions)
+    keys = sorted({k for f in fr for k in f})
+    mat = np.array([[f.get(k, 0.0) for k in keys] for f in fr])
+    mean = mat.mean(axis=0)
+    if R > 1:
+        half = 1.96 * mat.std(axis=0, ddof=1) / math.sqrt(R)
+    else:
+        half = 1.96 * np.sqrt(mean * (1 - mean) / (map_spec.grid ** 2))
+    return {"classes": keys, "mean": dict(zip(keys, mean)), "ci95": dict(zip(keys, half)),
+            "realisations": [dict(zip(keys, row)) for row in mat], "seed": random_spec.seed, "R": R}

@@ -44,12 +44,13 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from gearbox_mbs.errors import ParameterError, check_choice, check_int, check_real
+from gearbox_mbs.errors import check_choice, check_int, check_real, ParameterError
 from gearbox_mbs.geometry.involute import (inv, pair_geometry, reference_diameter, tooth_normal,
                                            transverse_pressure_angle)
 from gearbox_mbs.geometry.iso6336 import iso6336_stiffness
 from gearbox_mbs.geometry.slices import HelixSlices
-from gearbox_mbs.inputs.gears import GearPair, HerringboneGear, check_name
+from gearbox_mbs.inputs.gears import check_name, GearPair, HerringboneGear
+from gearbox_mbs.io import save_npz_atomic
 
 __all__ = ["LumpedGear", "LumpedMesh", "PowerSplitModel", "Assembled", "LumpedResults", "StaticSolution", "assemble",
            "mesh_phases", "static_solution", "simulate", "natural_frequencies", "HALVES"]
@@ -601,7 +602,6 @@ class LumpedResults:
 
     def save(self, path):
         """Write the docs/architecture.md results file (npz, no pickles) atomically."""
-        from gearbox_mbs.io import save_npz_atomic
 
         meta = dict(self.metadata, status=self.status, stats=self.stats)
         return save_npz_atomic(path, {"time": self.time, **self.channels}, meta)

@@ -11,14 +11,13 @@ whatever its chunking or resumption. Methods:
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
 
 from gearbox_mbs.errors import ParameterError, check_choice, check_int, check_real
 
-__all__ = ["RandomSpec", "draw", "draw_cells", "random_basin_fractions", "SEED_CASES", "centred_case",
+__all__ = ["RandomSpec", "draw", "draw_cells", "SEED_CASES", "centred_case",
            "CENTRED_LIMITS"]
 
 
@@ -125,36 +124,3 @@ def draw_cells(spec: RandomSpec, idx, n_periods: int) -> np.ndarray:
     for r, c in enumerate(idx):
         out[r] = draw(spec, np.random.default_rng([spec.seed, int(c)]), n_periods)
     return out
-
-
-def random_basin_fractions(params, map_spec, random_spec: RandomSpec, n_realisations: int = 3, *,
-                           quiet: bool = True, backend: str = "numba") -> dict:
-    """Basin fractions over independent realisations with 95 % confidence half-widths.
-
-    The half-width is 1.96 s / sqrt(R) over R realisations (s: sample standard deviation); with R = 1 it is
-    the binomial 1.96 sqrt(p(1−p)/n_cells), a lower bound because neighbouring cells are correlated.
-
-    Parameters
-    ----------
-    params : star train parameters; map_spec : map specification (usually the state plane)
-    random_spec : random parameter (its seed is offset by the realisation number)
-    n_realisations : R [-]
-    """
-    from dataclasses import replace
-
-    from gearbox_mbs.reduced.cell_mapping import compute_map
-    R = check_int("n_realisations", n_realisations, 1, 1000)
-    fr = []
-    for r in range(R):
-        res = compute_map(params, map_spec, random=replace(random_spec, seed=random_spec.seed + r),
-                          quiet=quiet, backend=backend)
-        fr.append(res.fractions)
-    keys = sorted({k for f in fr for k in f})
-    mat = np.array([[f.get(k, 0.0) for k in keys] for f in fr])
-    mean = mat.mean(axis=0)
-    if R > 1:
-        half = 1.96 * mat.std(axis=0, ddof=1) / math.sqrt(R)
-    else:
-        half = 1.96 * np.sqrt(mean * (1 - mean) / (map_spec.grid ** 2))
-    return {"classes": keys, "mean": dict(zip(keys, mean)), "ci95": dict(zip(keys, half)),
-            "realisations": [dict(zip(keys, row)) for row in mat], "seed": random_spec.seed, "R": R}

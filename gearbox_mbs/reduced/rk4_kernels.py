@@ -29,6 +29,7 @@ except Exception as _err:  # pragma: no cover
 
 from gearbox_mbs.errors import check_choice, check_int
 from gearbox_mbs.reduced.backlash import dead_zone
+from gearbox_mbs.reduced.planetary import stiffness_shape
 
 __all__ = ["Tables", "make_tables", "CellBatch", "integrate_cells", "integrate_dense", "HAVE_NUMBA"]
 
@@ -58,7 +59,6 @@ def make_tables(model, n_steps: int = 64) -> Tables:
     model : :class:`~gearbox_mbs.reduced.planetary.ReducedStarModel`
     n_steps : steps per forcing period [-]
     """
-    from gearbox_mbs.reduced.planetary import stiffness_shape
     n_steps = check_int("n_steps", n_steps, 4, 100000)
     th = 2.0 * math.pi * (np.arange(n_steps)[:, None] + 0.5 * np.arange(3)[None, :]) / n_steps
     th = th[:, :, None]

@@ -18,7 +18,7 @@ import numpy as np
 
 from gearbox_mbs.errors import check_choice, check_int, check_real
 from gearbox_mbs.reduced.backlash import NONLINEARITIES
-from gearbox_mbs.reduced.harmonic_balance import MEASURES, FourierSeries, PeriodicSystem, amplitude_of
+from gearbox_mbs.reduced.harmonic_balance import amplitude_of, FourierSeries, HarmonicBalance, MEASURES, PeriodicSystem
 
 
 def _rhs(j, x, v, omega, Minv, C, K, W, kt, et, edt, bt, Ft, cm, code, delta, g, force, acc):
@@ -152,7 +152,6 @@ def _arrays(system: PeriodicSystem, steps: int):
 
 def contact_state(system: PeriodicSystem, omega: float) -> np.ndarray:
     """Initial state (x, dx/dτ) at τ = 0 from the permanent-contact linear periodic solution."""
-    from gearbox_mbs.reduced.harmonic_balance import HarmonicBalance
     hb = HarmonicBalance(system, max(1, system.F.n_harmonics, system.k.n_harmonics, system.e.n_harmonics))
     return hb.state_at_zero(hb.contact_guess(omega))
 

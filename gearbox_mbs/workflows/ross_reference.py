@@ -24,12 +24,11 @@ import time
 import numpy as np
 
 from gearbox_mbs.catalog.gearboxes import ross_reference_rotor as R
-from gearbox_mbs.errors import ParameterError, check_real
+from gearbox_mbs.errors import check_real, ParameterError
 from gearbox_mbs.fem.shaft_fe import UX, UY
-from gearbox_mbs.mbs.linear_model import GearLoad, assemble_linear_model, integrate_linear
-from gearbox_mbs.mbs.linear_modes import campbell as _campbell
-from gearbox_mbs.mbs.linear_modes import natural_frequencies
-from gearbox_mbs.inputs.scenario import Scenario, SolverSettings, ramp
+from gearbox_mbs.inputs.scenario import ramp, Scenario, SolverSettings
+from gearbox_mbs.mbs.linear_model import assemble_linear_model, GearLoad, integrate_linear
+from gearbox_mbs.mbs.linear_modes import campbell as _campbell, natural_frequencies
 
 CHANNELS = ("gear1.x", "gear1.y", "gear2.x", "gear2.y", "mesh_deflection")
 #: condensation cut-offs of the time-response case [Hz]: with the constant mesh stiffness the gearbox default

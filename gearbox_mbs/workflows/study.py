@@ -28,9 +28,16 @@ from pathlib import Path
 
 import numpy as np
 
-from gearbox_mbs.errors import ParameterError, check_bool, check_choice, check_int, check_real
-from gearbox_mbs.io import FolderLock, check_writable_folder, remove_stale_temporaries
-from gearbox_mbs.simulation import FORMULATIONS, HOUSINGS, resolve_housing_element
+from gearbox_mbs.catalog import load_scenario
+from gearbox_mbs.errors import check_bool, check_choice, check_int, check_real, ParameterError
+from gearbox_mbs.fem.housing import load_housing
+from gearbox_mbs.geometry.deviations import HalfDeviation
+from gearbox_mbs.io import (check_writable_folder, DamagedFileError, finite_json, FolderLock, load_npz,
+                            remove_stale_temporaries, save_bytes_atomic, save_csv_atomic, save_figure_atomic)
+from gearbox_mbs.post import signal as sig
+from gearbox_mbs.post.results import Results
+from gearbox_mbs.simulation import FORMULATIONS, HOUSINGS, resolve_housing_element, Simulation
+from gearbox_mbs.workflows.sweep import case_path, load_records, run_sweep, sweep_from_dict
 
 # ---------------------------------------------------------------------------------- deviation definitions
 #: the seed 002/003 error set-up, chosen once (the seed names neither the gear nor the plane):
@@ -51,7 +58,6 @@ def tilt_deviation(tilt_deg: float = TILT_DEG, gear: str = SEED_DEVIATIONS["tilt
                    rotating: bool = SEED_DEVIATIONS["tilt_rotating"]):
     """The tilted half: ``tilt_deg`` [°] in (``plane`` = "in") or out of ("out") the plane of action,
     turning with its gear (``rotating``) or fixed in space."""
-    from gearbox_mbs.geometry.deviations import HalfDeviation
     check_choice("tilt_plane", plane, ("in", "out"))
     key = "tilt_in_plane" if plane == "in" else "tilt_out_of_plane"
     return HalfDeviation(gear=gear, half=half, tilt_rotating=bool(rotating), **{key: math.radians(tilt_deg)})
@@ -61,14 +67,12 @@ def eccentricity_deviation(eccentricity_m: float = ECCENTRICITY_M, gear: str = S
                            half: str = SEED_DEVIATIONS["eccentric_half"],
                            phase_deg: float = SEED_DEVIATIONS["eccentricity_phase_deg"]):
     """The eccentric half: offset ``eccentricity_m`` [m] turning with its shaft, at ``phase_deg`` [°]."""
-    from gearbox_mbs.geometry.deviations import HalfDeviation
     return HalfDeviation(gear=gear, half=half, eccentricity=eccentricity_m,
                          eccentricity_phase=math.radians(phase_deg))
 
 
 def crowning_deviations(crowning_m: float = CROWNING_M, gear: str = SEED_DEVIATIONS["crowning_gear"]) -> tuple:
     """Lead crowning ``crowning_m`` [m] (gap at the face ends) on both halves (L, R) of ``gear``."""
-    from gearbox_mbs.geometry.deviations import HalfDeviation
     return tuple(HalfDeviation(gear=gear, half=h, crowning=crowning_m) for h in ("L", "R"))
 
 
@@ -166,7 +170,6 @@ class StudySettings:
 
 def case_setup(name: str, level: str):
     """(gearbox, scenario) of a study case from its scenario script at model size ``level``."""
-    from gearbox_mbs.catalog import load_scenario   # the scenario scripts import this module: not at its top
     if name in CASES:
         mod = load_scenario(CASES[name])
         return mod.gearbox(level), mod.scenario(level)
@@ -193,7 +196,6 @@ def finished(path: Path, settings: StudySettings) -> bool:
         return False
     import sys
 
-    from gearbox_mbs.io import DamagedFileError, load_npz
     try:
         _, meta = load_npz(path)
     except DamagedFileError as err:
@@ -214,7 +216,6 @@ def finished(path: Path, settings: StudySettings) -> bool:
 
 def run_case(name: str, settings: StudySettings, out_dir, quiet: bool = True) -> dict:
     """Run one case and save ``OUT/<name>.npz`` (also when it failed: status 'failed' with partial data)."""
-    from gearbox_mbs.simulation import Simulation
     gb, sc = case_setup(name, settings.level)
     sc = sc.with_(t_end=settings.t_end, steady_start=settings.steady_start)
     t0 = time.perf_counter()
@@ -257,7 +258,6 @@ def case_metrics(res) -> dict:
     R against L at f_out); housing (NaN without one): ``hacc_gmf_ms2`` (largest single-axis amplitude at GMF
     over the seat sensors), ``hacc_gmf_channel``, ``hacc_fout_ms2``.
     """
-    from gearbox_mbs.post import signal as sig
     md = res.metadata
     gmf = float(md["mesh_frequency_hz"])
     rpm = float(md["scenario"]["speed_rpm"])
@@ -601,7 +601,6 @@ def figure_low_frequency(results: dict):
     """Low-frequency mesh-force spectra (0 … 60 Hz) of both halves for perfect gears, tilt and eccentricity."""
     from matplotlib.figure import Figure
 
-    from gearbox_mbs.post import signal as sig
     names = [c for c in ("perfect", "tilt", "eccentricity") if c in results]
     fig = Figure(figsize=(10, 3.2 * max(len(names), 1)))
     axes = np.atleast_1d(fig.subplots(max(len(names), 1), 1))
@@ -644,7 +643,6 @@ def figure_tilt_sweep(metrics: dict):
 
 def write_figures(out_dir, metrics: dict, results: dict, settings: StudySettings | None = None) -> list[str]:
     """``study_gmf.png``, ``study_low_frequency.png`` and (with the sweep cases) ``study_tilt_sweep.png``."""
-    from gearbox_mbs.io import save_figure_atomic
     out = Path(out_dir)
     paths = []
     if any(c in metrics for c in CASES):
@@ -674,7 +672,6 @@ class StudyReport:
     def to_dict(self) -> dict:
         """The report as JSON-ready data; a number that is not available (NaN) becomes None (JSON null: JSON has
         no NaN, and strict parsers reject the token Python would print)."""
-        from gearbox_mbs.io import finite_json
 
         return finite_json(dict(out=str(self.out_dir), settings=self.settings.describe(), cases=self.cases,
                                 table_csv=str(self.table_csv), table_md=str(self.table_md),
@@ -713,14 +710,11 @@ def run_study(cases="all", settings: StudySettings | None = None, out_dir="out/s
 
 
 def _run_study_locked(names, settings, out: Path, workers: int, quiet: bool, figures: bool, t_start: float):
-    from gearbox_mbs.io import save_bytes_atomic, save_csv_atomic
-    from gearbox_mbs.post.results import Results
     info = {n: {"status": "ok", "skipped": True, "wall_s": 0.0} for n in names if finished(results_path(out, n), settings)}
     todo = [n for n in names if n not in info]
     if todo and settings.housing != "rigid":
         # reduce the housing once here (first time: ≈ 30–40 s for coarse tet10, then cached) instead of in
         # every worker at the same time
-        from gearbox_mbs.fem.housing import load_housing
         load_housing(settings.housing, element=settings.housing_element)
     if todo and workers > 1 and len(todo) > 1:
         info.update(_run_parallel(todo, settings, out, workers, quiet))
@@ -759,7 +753,6 @@ def _run_study_locked(names, settings, out: Path, workers: int, quiet: bool, fig
 
 def _run_parallel(todo, settings: StudySettings, out: Path, workers: int, quiet: bool) -> dict:
     """Run ``todo`` on the sweep engine's local process pool (one case per task); records in OUT/sweep/."""
-    from gearbox_mbs.workflows.sweep import case_path, load_records, run_sweep, sweep_from_dict
     sw = sweep_from_dict({"name": "study", "runner": "gearbox_mbs.workflows.study:sweep_case",
                           "base": {"level": settings.level, "housing": settings.housing, "t_end": settings.t_end,
                                    "steady_start": settings.steady_start, "out_dir": str(out.resolve()),

@@ -56,9 +56,9 @@ from typing import Callable
 
 import numpy as np
 
-from gearbox_mbs.catalog import import_file_module
-from gearbox_mbs.errors import ParameterError, check_bool, check_choice, check_int, check_real
-from gearbox_mbs.io import (FolderLock, check_writable_folder, remove_stale_temporaries, save_csv_atomic,
+from gearbox_mbs.catalog import call_script, import_file_module
+from gearbox_mbs.errors import check_bool, check_choice, check_int, check_real, ParameterError
+from gearbox_mbs.io import (check_writable_folder, FolderLock, remove_stale_temporaries, save_csv_atomic,
                             save_figure_atomic, save_json_atomic)
 
 DEFAULT_RUNNER = "gearbox_mbs.workflows.sweep_runners:run_scenario_case"
@@ -336,7 +336,6 @@ def load_sweep(path: str | os.PathLike) -> Sweep:
         if hasattr(mod, "SWEEP"):
             d = mod.SWEEP
         elif callable(getattr(mod, "sweep", None)):
-            from gearbox_mbs.catalog import call_script
             d = call_script(mod, mod.sweep)
         else:
             raise ValueError(f"{path}: a Python sweep must define SWEEP (dict) or sweep() -> dict")

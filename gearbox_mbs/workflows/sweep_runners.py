@@ -20,8 +20,14 @@ from pathlib import Path
 
 import numpy as np
 
-from gearbox_mbs.errors import check_real
+from gearbox_mbs.catalog import call_script, import_file_module, is_path, load_scenario, SCENARIO_DIR, scenario_names
+from gearbox_mbs.errors import check_choice, check_real, ParameterError
+from gearbox_mbs.fem.housing import ELEMENTS
+from gearbox_mbs.inputs.scenario import Scenario
 from gearbox_mbs.io import load_npz
+from gearbox_mbs.post.signal import phase_at
+from gearbox_mbs.simulation import FORMULATIONS, HOUSINGS, Simulation
+from gearbox_mbs.workflows import study
 
 #: the scenario entry points the adapter looks for, in this order
 ENTRY_POINTS = ("run_case", "run")
@@ -61,7 +67,6 @@ def amplitude_at(x, t, f_hz: float) -> float:
     dt = np.diff(t)
     if dt.min() <= 0 or np.ptp(dt) > 1e-6 * dt.mean():
         raise ValueError("amplitude_at needs a uniform, increasing time grid")
-    from gearbox_mbs.post.signal import phase_at
 
     return phase_at(x, 1.0 / dt.mean(), f_hz)[0]
 
@@ -213,7 +218,6 @@ def results_metrics(arrays: dict, metadata: dict, options: dict | None = None) -
 
 
 def _resolve_scenario(scenario: str, sweep_dir: Path | None) -> Path:
-    from gearbox_mbs.catalog import SCENARIO_DIR, is_path, scenario_names
     if not is_path(scenario) and scenario in scenario_names():
         return SCENARIO_DIR / f"{scenario}.py"
     p = Path(scenario)
@@ -230,7 +234,6 @@ def _resolve_scenario(scenario: str, sweep_dir: Path | None) -> Path:
 
 
 def _import_scenario(path: Path):
-    from gearbox_mbs.catalog import SCENARIO_DIR, import_file_module, load_scenario
 
     if path.parent == SCENARIO_DIR:   # a bundled scenario: the package module itself
         return load_scenario(path.stem)
@@ -288,7 +291,6 @@ def standard_deviations(p: dict, defaults: dict | None = None) -> tuple:
     crowning on both halves of ``crowning_gear`` (acts on both flanks). Zero values give no deviation.
     Parameters not given take ``defaults`` (default :data:`gearbox_mbs.workflows.study.SEED_DEVIATIONS`).
     """
-    from gearbox_mbs.workflows import study
     d = dict(study.SEED_DEVIATIONS if defaults is None else defaults)
     devs = []
     tilt = check_real("tilt_deg", p.pop("tilt_deg", 0.0), -5.0, 5.0, unit="deg")
@@ -318,7 +320,6 @@ def _run_standard(mod, p: dict, seed: int, out_path: Path):
     """Run a script defining ``gearbox(level)`` and ``scenario(level)`` on :class:`~gearbox_mbs.simulation.Simulation`."""
     import dataclasses
 
-    from gearbox_mbs.simulation import Simulation
     level = p.pop("level", "full")
     housing = p.pop("housing", "rigid")
     housing_element = p.pop("housing_element", None)     # None: the level's default (tet10)
@@ -407,8 +408,6 @@ def _precheck_scenario(params: dict, sweep_dir: Path | None) -> None:
     and the adapter's choices (housing, formulation, housing_element, tilt_plane, mesh) are valid ones."""
     import dataclasses
 
-    from gearbox_mbs.errors import ParameterError, check_choice
-    from gearbox_mbs.inputs.scenario import Scenario
     scenario = params.get("scenario")
     if not scenario:
         raise ValueError('the sweep needs scenario = "NAME" (bundled) or "FILE.py" for run_scenario_case')
@@ -424,8 +423,6 @@ def _precheck_scenario(params: dict, sweep_dir: Path | None) -> None:
                              "t_steady_s, pair, sensor")
     if fn is not None:
         return
-    from gearbox_mbs.fem.housing import ELEMENTS
-    from gearbox_mbs.simulation import FORMULATIONS, HOUSINGS
     fields = {f.name for f in dataclasses.fields(Scenario)} - {"deviations", "solver", "name"}
     known = set(STANDARD_KEYS) | fields | {"scenario", "metrics"}
     bad = sorted(set(params) - known)
@@ -437,7 +434,6 @@ def _precheck_scenario(params: dict, sweep_dir: Path | None) -> None:
     if params.get("housing_element") is not None:
         check_choice("housing_element", params["housing_element"], ELEMENTS)
     check_choice("tilt_plane", params.get("tilt_plane", "in"), ("in", "out"))
-    from gearbox_mbs.catalog import call_script
     level = params.get("level", "full")
     call_script(mod, mod.scenario, level)      # the level is one the script knows
     gb = call_script(mod, mod.gearbox, level)

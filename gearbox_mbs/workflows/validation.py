@@ -26,7 +26,28 @@ from typing import Callable
 
 import numpy as np
 
+from gearbox_mbs.catalog.gearboxes import seed001_power_split, seed002_gearbox
+from gearbox_mbs.catalog.gearboxes.seed002_gears import gear_pair
 from gearbox_mbs.errors import ParameterError
+from gearbox_mbs.fem import housing as fh
+from gearbox_mbs.fem.craig_bampton import reduce_housing
+from gearbox_mbs.geometry.involute import pair_geometry
+from gearbox_mbs.geometry.iso6336 import iso6336_stiffness
+from gearbox_mbs.geometry.load_distribution import static_load_distribution
+from gearbox_mbs.geometry.slices import HelixSlices, herringbone_slices
+from gearbox_mbs.inputs.gears import GearPair, HelicalGear, ISO53_RACKS
+from gearbox_mbs.inputs.scenario import Scenario, SolverSettings
+from gearbox_mbs.inputs.train import Shaft, ShaftSegment
+from gearbox_mbs.post import signal as sig
+from gearbox_mbs.post.signal import line_component
+from gearbox_mbs.reduced.continuation import ContinuationSettings, continue_frc
+from gearbox_mbs.reduced.harmonic_balance import FourierSeries, HarmonicBalance, PeriodicSystem
+from gearbox_mbs.reduced.lumped_pair import LumpedPair
+from gearbox_mbs.reduced.pair_models import SdofPairParameters
+from gearbox_mbs.reduced.planetary import build_model, modal_analysis, StarTrainParameters
+from gearbox_mbs.reduced.power_split import assemble, static_solution
+from gearbox_mbs.reduced.time_sweep import sweep_rk4
+from gearbox_mbs.simulation import Simulation
 
 __all__ = ["Band", "Comparison", "ValidationCase", "CaseResult", "CASES", "ISO_TR_6336_30_EXAMPLE1",
            "case_names", "select_cases", "run_case"]
@@ -166,7 +187,6 @@ ISO_TR_6336_30_EXAMPLE1 = {"c_prime_th": 17.856, "c_prime": 12.370, "c_gamma_alp
 
 def _iso_example1_pair():
     """ISO/TR 6336-30 Example 1: z 17/103, m_n 8 mm, β 15.8°, b 100 mm, a 500 mm, x 0.145/0, rack D."""
-    from gearbox_mbs.inputs.gears import ISO53_RACKS, GearPair, HelicalGear
     ha, hf, rho = ISO53_RACKS["D"]
     kw = dict(normal_module=0.008, helix_angle=math.radians(15.8), face_width=0.100, addendum_coef=ha,
               dedendum_coef=hf, root_radius_coef=rho)
@@ -178,8 +198,6 @@ def _seed002_pair(face_width: float | None = None):
     """Seed 002/003 pair (gearbox_mbs.catalog.gearboxes.seed002_gears), optionally with another face width [m]."""
     from dataclasses import replace
 
-    from gearbox_mbs.inputs.gears import GearPair
-    from gearbox_mbs.catalog.gearboxes.seed002_gears import gear_pair
     pair = gear_pair()
     if face_width is None:
         return pair
@@ -195,7 +213,6 @@ def _beta_b(pair) -> float:
 
 # ------------------------------------------------------------------------------------------ geometry
 def _iso6336_example1() -> Comparison:
-    from gearbox_mbs.geometry.iso6336 import iso6336_stiffness
     s = iso6336_stiffness(_iso_example1_pair(), torque=9000.0)
     keys = ("c_prime_th", "c_prime", "c_gamma_alpha", "c_gamma_beta")
     return _cmp([getattr(s, k) for k in keys], [ISO_TR_6336_30_EXAMPLE1[k] for k in keys],
@@ -237,8 +254,6 @@ def path_of_contact_by_construction(z1: int, z2: int, a: float, db1: float, da1:
 
 
 def _path_of_contact() -> Comparison:
-    from gearbox_mbs.geometry.involute import pair_geometry
-    from gearbox_mbs.inputs.gears import GearPair, HelicalGear
 
     def pair(z1, z2, beta_deg, x1=0.0, x2=0.0, internal=False):
         kw = dict(normal_module=0.004, helix_angle=math.radians(beta_deg), face_width=0.04)
@@ -258,8 +273,6 @@ def _path_of_contact() -> Comparison:
 
 
 def _slice_mean_stiffness() -> Comparison:
-    from gearbox_mbs.geometry.iso6336 import iso6336_stiffness
-    from gearbox_mbs.geometry.slices import HelixSlices
     pair = _seed002_pair()
     iso = iso6336_stiffness(pair)
     # ISO c_γα b is transverse; slices act along the tooth normal: k_n = c_γα b / cos²β_b [N/m]
@@ -272,7 +285,6 @@ def _slice_mean_stiffness() -> Comparison:
 
 
 def _slice_peak_to_peak() -> Comparison:
-    from gearbox_mbs.geometry.slices import HelixSlices
     mn, beta = 0.025, math.radians(26.0)
     ours, ref, labels = [], [], []
     for eb in (0.5, 1.0, 1.37, 2.0, 2.6):
@@ -286,8 +298,6 @@ def _slice_peak_to_peak() -> Comparison:
 
 
 def _static_approach() -> Comparison:
-    from gearbox_mbs.geometry.load_distribution import static_load_distribution
-    from gearbox_mbs.geometry.slices import herringbone_slices
     pair = _seed002_pair()
     halves = herringbone_slices(pair, 24, shape="smooth")
     torque = 560e3 * 25 / 32  # seed 002: 560 kN·m on the output → pinion torque [N·m]
@@ -304,15 +314,12 @@ def _static_approach() -> Comparison:
 # --------------------------------------------------------------------------------- reduced: the pair
 def _duffing_system(zeta, gamma, force):
     """x'' + 2ζx' + x + γx³ = F cos τ through the generic periodic system (cubic law, k = γ)."""
-    from gearbox_mbs.reduced.harmonic_balance import FourierSeries, PeriodicSystem
     return PeriodicSystem(M=[[1.0]], C=[[2 * zeta]], K=[[1.0]], W=[[1.0]], k=FourierSeries.from_harmonics(gamma),
                           e=FourierSeries.zeros(1), b=FourierSeries.zeros(1),
                           F=FourierSeries.from_harmonics(0.0, [force]), c_mesh=[0.0], nonlinearity="cubic")
 
 
 def _hb_linear_frf() -> Comparison:
-    from gearbox_mbs.reduced.harmonic_balance import HarmonicBalance
-    from gearbox_mbs.reduced.pair_models import SdofPairParameters
     zeta, fm, fa = 0.05, 2.0, 0.05  # |dynamic part| ≤ fa/(2ζ) = 0.5 < fm: the teeth never separate
     hb = HarmonicBalance(SdofPairParameters(zeta=zeta, f_mean=fm, f_alt=fa).system(), 7)
     oms = (0.5, 0.97, 1.5)
@@ -335,8 +342,6 @@ def _duffing_peak(zeta, gamma, force):
 
 
 def _duffing_backbone() -> Comparison:
-    from gearbox_mbs.reduced.continuation import ContinuationSettings, continue_frc
-    from gearbox_mbs.reduced.harmonic_balance import HarmonicBalance
     zeta, gamma = 0.05, 0.1
     ours, ref, labels = [], [], []
     for force in (0.1, 0.2, 0.3):
@@ -368,8 +373,6 @@ def _duffing_fold_frequencies(zeta, gamma, force, lo, hi) -> list:
 
 
 def _duffing_folds() -> Comparison:
-    from gearbox_mbs.reduced.continuation import ContinuationSettings, continue_frc
-    from gearbox_mbs.reduced.harmonic_balance import HarmonicBalance
     zeta, gamma = 0.05, 0.1
     ours, ref, labels = [], [], []
     for force in (0.2, 0.3):
@@ -389,9 +392,6 @@ def _duffing_folds() -> Comparison:
 
 
 def _rk4_vs_hb() -> Comparison:
-    from gearbox_mbs.reduced.harmonic_balance import HarmonicBalance
-    from gearbox_mbs.reduced.pair_models import SdofPairParameters
-    from gearbox_mbs.reduced.time_sweep import sweep_rk4
     hb = HarmonicBalance(SdofPairParameters().system(), 11)
     oms = (0.5, 1.2)  # single-valued frequencies (one attractor), the seed 000 single-mesh pair
     sw = sweep_rk4(hb.system, oms, steps_per_period=128, n_transient=60)
@@ -438,14 +438,12 @@ def _star_train_physical_frequencies(p) -> np.ndarray:
 
 
 def _planetary_modes() -> Comparison:
-    from gearbox_mbs.reduced.planetary import StarTrainParameters, build_model, modal_analysis
     p = StarTrainParameters()
     f = modal_analysis(build_model(p)).frequencies_hz
     return _cmp(f, _star_train_physical_frequencies(p), [f"f{i + 1}" for i in range(len(f))])
 
 
 def _planet_mode() -> Comparison:
-    from gearbox_mbs.reduced.planetary import StarTrainParameters, build_model, modal_analysis
     ours, ref, labels = [], [], []
     for n in (3, 4, 5):
         p = StarTrainParameters(n_planets=n)
@@ -465,21 +463,17 @@ def _planet_mode() -> Comparison:
 
 # ----------------------------------------------------------------------------- reduced: power split
 def _power_split_statics() -> Comparison:
-    from gearbox_mbs.geometry.involute import pair_geometry
-    from gearbox_mbs.reduced.power_split import assemble, static_solution
-    from gearbox_mbs.catalog.gearboxes import seed001_power_split as seed
-    model = seed.lumped_model()
+    model = seed001_power_split.lumped_model()
     st = static_solution(model)
-    g = pair_geometry(seed.pairs()["G2-G3"])  # G3 is the input pinion of this pair
+    g = pair_geometry(seed001_power_split.pairs()["G2-G3"])  # G3 is the input pinion of this pair
     # two paths, two helices each, floating input: every half carries T_in / (4 r_b3 cos β_b) [N]
-    f_ref = seed.INPUT_TORQUE / (4 * g.rb1 * math.cos(g.beta_b))
+    f_ref = seed001_power_split.INPUT_TORQUE / (4 * g.rb1 * math.cos(g.beta_b))
     labels = [f"{p}.{h}" for p, h in assemble(model).labels]
     return _cmp([st.mesh_force[tuple(lab.split("."))] for lab in labels], [f_ref] * len(labels), labels)
 
 
 # ------------------------------------------------------------------------------------------- signal
 def _spectrum_refined_peak() -> Comparison:
-    from gearbox_mbs.post import signal as sig
     fs, n, amp = 5000.0, 10000, 3.0
     df = fs / n
     t = np.arange(n) / fs
@@ -494,7 +488,6 @@ def _spectrum_refined_peak() -> Comparison:
 
 # ------------------------------------------------------------------------------------- Exudyn (mbs/)
 def _uniform_shaft():
-    from gearbox_mbs.inputs.train import Shaft, ShaftSegment
     return Shaft("s", (0.0, 0.0), (ShaftSegment(0.0, 1.75, 0.34),), n_elements=40)
 
 
@@ -519,11 +512,7 @@ def _shaft_free() -> Comparison:
 
 
 def _gearbox_statics() -> Comparison:
-    from gearbox_mbs.geometry.involute import pair_geometry
-    from gearbox_mbs.inputs.scenario import Scenario, SolverSettings
-    from gearbox_mbs.simulation import Simulation
-    from gearbox_mbs.catalog.gearboxes import seed002_gearbox as seed
-    gb = seed.gearbox(input_elements=8, output_elements=8, slices_per_half=4, friction=0.0, stiffness_shape="mean")
+    gb = seed002_gearbox.gearbox(input_elements=8, output_elements=8, slices_per_half=4, friction=0.0, stiffness_shape="mean")
     sc = Scenario(name="static", torque_ramp_s=0.03, t_end=0.1, steady_start=0.06,
                   solver=SolverSettings(jacobian_every_step=True, compiled=False))
     res = Simulation(gb, sc, quiet=True).run()
@@ -540,14 +529,9 @@ def rigid_limit_runs():
     (results, lumped reference dict, built model); used by the ``rigid-limit`` case and its test."""
     import dataclasses
 
-    from gearbox_mbs.geometry.involute import pair_geometry
-    from gearbox_mbs.reduced.lumped_pair import LumpedPair
-    from gearbox_mbs.inputs.scenario import Scenario, SolverSettings
-    from gearbox_mbs.simulation import Simulation
-    from gearbox_mbs.catalog.gearboxes import seed002_gearbox as seed
     # shafts 50× stiffer and 80× lighter (torsional modes far above the mesh), bearings 1000× stiffer
-    mat = dataclasses.replace(seed.STEEL, youngs_modulus=9.9e12, density=100.0)
-    gb = seed.gearbox(input_elements=6, output_elements=6, slices_per_half=4, friction=0.0, shaft_material=mat,
+    mat = dataclasses.replace(seed002_gearbox.STEEL, youngs_modulus=9.9e12, density=100.0)
+    gb = seed002_gearbox.gearbox(input_elements=6, output_elements=6, slices_per_half=4, friction=0.0, shaft_material=mat,
                       bearing_scale=1000.0, shaft_damping_beta=0.0)
     sc = Scenario(torque_ramp_s=0.03, t_end=0.1, solver=SolverSettings(jacobian_every_step=True, compiled=False))
     sim = Simulation(gb, sc, quiet=True)
@@ -568,7 +552,6 @@ def rigid_limit_runs():
 
 
 def _rigid_limit() -> Comparison:
-    from gearbox_mbs.post.signal import line_component
     res, ref, model = rigid_limit_runs()
     t0, fm = 0.06, model.mesh_frequency
     dte = 0.5 * (res["dte.pinion-gear.L"] + res["dte.pinion-gear.R"])
@@ -580,8 +563,6 @@ def _rigid_limit() -> Comparison:
 
 
 def _housing_reduction() -> Comparison:
-    from gearbox_mbs.fem import housing as fh
-    from gearbox_mbs.fem.craig_bampton import reduce_housing
     mesh = fh.load_tet_mesh("coarse")
     red = reduce_housing(mesh, n_modes=30, cache_dir=None)  # from scratch: no cache dependence
     f_full = fh.full_fe_frequencies(mesh, n=10, centres=red.interface_centres)

@@ -36,7 +36,7 @@ from dataclasses import replace
 
 import numpy as np
 
-from gearbox_mbs.inputs.gears import Material
+from gearbox_mbs.inputs.material import Material
 from gearbox_mbs.reduced.power_split import HALVES
 from gearbox_mbs.post.signal import amplitude_spectrum, find_peaks, label_peaks, phase_at
 from gearbox_mbs.catalog.gearboxes import seed001_power_split as seed

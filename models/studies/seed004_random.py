@@ -12,8 +12,8 @@ from __future__ import annotations
 
 from dataclasses import replace
 
-from gearbox_mbs.reduced.cell_mapping import MapSpec, compute_map
-from gearbox_mbs.reduced.random_excitation import SEED_CASES, centred_case, random_basin_fractions
+from gearbox_mbs.reduced.cell_mapping import MapSpec, compute_map, random_basin_fractions
+from gearbox_mbs.reduced.random_excitation import SEED_CASES, centred_case
 from gearbox_mbs.catalog.gearboxes.seed004_star import parameters
 
 #: operating points: the seed's reference (9000 r/min; power 3000 kW, 3200 kW for the power case) and a

@@ -45,34 +45,17 @@ from __future__ import annotations
 import math
 from dataclasses import asdict, dataclass, field
 
-from gearbox_mbs.errors import check_int, check_real
+from gearbox_mbs.errors import check_int, check_real, ParameterError
+from gearbox_mbs.inputs.gears import HelicalGear
+from gearbox_mbs.inputs.material import Material
+from gearbox_mbs.inputs.train import Bearing, GearOnShaft, GearTrain, Mesh, Shaft, ShaftSegment
 
 SPEED_RPM_MODAL = (0.0, 3000.0)
 
 
-@dataclass(frozen=True)
-class RefMaterial:
-    """Isotropic shaft material.
-
-    Parameters
-    ----------
-    youngs_modulus : E [Pa]; shear_modulus : G [Pa]; density : ρ [kg/m³]
-    """
-
-    youngs_modulus: float = 211e9
-    shear_modulus: float = 81.2e9
-    density: float = 7810.0
-
-    def __post_init__(self):
-        check_real("youngs_modulus", self.youngs_modulus, 1e6, 1e13, unit="Pa")
-        check_real("shear_modulus", self.shear_modulus, self.youngs_modulus / 3.0, self.youngs_modulus / 2.0,
-                   unit="Pa")
-        check_real("density", self.density, 1.0, 1e5, unit="kg/m³")
-
-    @property
-    def poisson_ratio(self) -> float:
-        """ν = E / (2G) − 1 [-]."""
-        return self.youngs_modulus / (2.0 * self.shear_modulus) - 1.0
+#: the benchmark's steel: E = 211 GPa and G = 81.2 GPa given, so ν = E / (2G) − 1; ρ = 7810 kg/m³
+ROSS_STEEL = Material(youngs_modulus=211e9, poisson_ratio=211e9 / (2.0 * 81.2e9) - 1.0, density=7810.0,
+                      name="steel (ROSS reference)")
 
 
 @dataclass(frozen=True)
@@ -105,7 +88,7 @@ class GearedRotor:
 
     Parameters
     ----------
-    material : :class:`RefMaterial`
+    material : :class:`~gearbox_mbs.inputs.material.Material`
     shaft_length, shaft_diameter : [m]
     n_elements : beam elements per shaft [-] (even: a node at mid-span)
     bearing_k : radial bearing stiffness k_xx = k_yy [N/m]; bearing_c : radial damping [N·s/m]
@@ -114,7 +97,7 @@ class GearedRotor:
     mesh_stiffness : constant mesh stiffness along the line of action [N/m]
     """
 
-    material: RefMaterial = field(default_factory=RefMaterial)
+    material: Material = ROSS_STEEL
     shaft_length: float = 1.0
     shaft_diameter: float = 0.10
     n_elements: int = 40
@@ -130,7 +113,6 @@ class GearedRotor:
         check_real("shaft_diameter", self.shaft_diameter, 0.0, 10.0, lo_open=True, unit="m")
         check_int("n_elements", self.n_elements, 2, 2000)
         if self.n_elements % 2:
-            from gearbox_mbs.errors import ParameterError
 
             raise ParameterError("n_elements", self.n_elements, "must be even (a node at mid-span for the gear)")
         check_real("bearing_k", self.bearing_k, 0.0, 1e14, lo_open=True, unit="N/m")
@@ -160,10 +142,10 @@ class SingleShaft:
 
     Parameters
     ----------
-    material : :class:`RefMaterial`; length, diameter : [m]; n_elements : [-]; bearing_k : [N/m]
+    material : :class:`~gearbox_mbs.inputs.material.Material`; length, diameter : [m]; n_elements : [-]; bearing_k : [N/m]
     """
 
-    material: RefMaterial = field(default_factory=RefMaterial)
+    material: Material = ROSS_STEEL
     length: float = 2.0
     diameter: float = 0.30
     n_elements: int = 40
@@ -246,18 +228,10 @@ def time_case() -> TimeCase:
     return TimeCase()
 
 
-def _material(mat: RefMaterial):
-    from gearbox_mbs.inputs.gears import Material
-
-    return Material(youngs_modulus=mat.youngs_modulus, poisson_ratio=mat.poisson_ratio, density=mat.density,
-                    name="ross-reference-steel")
-
-
-def _shaft(name: str, x: float, mat: RefMaterial, length: float, diameter: float, n_elements: int):
+def _shaft(name: str, x: float, mat: Material, length: float, diameter: float, n_elements: int):
     """A uniform reference shaft along z from 0 to ``length`` at (x, 0), no material damping (as ROSS)."""
-    from gearbox_mbs.inputs.train import Shaft, ShaftSegment
 
-    return Shaft(name, (x, 0.0), (ShaftSegment(0.0, length, diameter),), material=_material(mat),
+    return Shaft(name, (x, 0.0), (ShaftSegment(0.0, length, diameter),), material=mat,
                  n_elements=n_elements, damping_beta=0.0)
 
 
@@ -282,8 +256,6 @@ def geared_train(rotor: GearedRotor | None = None, gears=None, stiffness_table=N
     tooth_width : face width of the spur gears [m] (their faces must lie on the shafts; mass and inertia do not
         depend on it)
     """
-    from gearbox_mbs.inputs.gears import HelicalGear
-    from gearbox_mbs.inputs.train import Bearing, GearOnShaft, GearTrain, Mesh
 
     rotor = rotor or geared_rotor()
     gd = gears or ((rotor.gear1.mass, rotor.gear1.Id, rotor.gear1.Ip), (rotor.gear2.mass, rotor.gear2.Id, rotor.gear2.Ip))
@@ -293,7 +265,7 @@ def geared_train(rotor: GearedRotor | None = None, gears=None, stiffness_table=N
         shafts.append(_shaft(f"shaft{i}", x, rotor.material, L, rotor.shaft_diameter, rotor.n_elements))
         g = HelicalGear(teeth=ref.teeth, normal_module=ref.pitch_diameter / ref.teeth, helix_angle=0.0,
                         normal_pressure_angle=rotor.pressure_angle, face_width=tooth_width,
-                        bore_diameter=rotor.shaft_diameter, material=_material(rotor.material))
+                        bore_diameter=rotor.shaft_diameter, material=rotor.material)
         gos.append(GearOnShaft(f"gear{i}", f"shaft{i}", g, z=0.5 * L, mass=m, polar_inertia=jp, diametral_inertia=jd))
         brgs += [Bearing(f"brg{i}{e}", f"shaft{i}", z, rotor.bearing_k, radial_damping=c_b)
                  for e, z in (("a", 0.0), ("b", L))]
@@ -306,7 +278,6 @@ def geared_train(rotor: GearedRotor | None = None, gears=None, stiffness_table=N
 
 def single_train(shaft: SingleShaft | None = None):
     """The single reference shaft on its two end bearings as a gear train without gears (linear formulation)."""
-    from gearbox_mbs.inputs.train import Bearing, GearTrain
 
     sp = shaft or single_shaft()
     s = _shaft("shaft", 0.0, sp.material, sp.length, sp.diameter, sp.n_elements)

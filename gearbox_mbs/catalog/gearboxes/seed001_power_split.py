@@ -50,8 +50,12 @@ from __future__ import annotations
 
 import math
 
+from gearbox_mbs.errors import check_choice, check_real
 from gearbox_mbs.geometry.involute import pair_geometry
-from gearbox_mbs.inputs.gears import STEEL, GearPair, HerringboneGear
+from gearbox_mbs.geometry.iso6336 import iso6336_stiffness
+from gearbox_mbs.inputs.gears import GearPair, HerringboneGear
+from gearbox_mbs.inputs.material import STEEL
+from gearbox_mbs.inputs.train import Bearing, GearOnShaft, GearTrain, Mesh, Shaft, ShaftSegment
 from gearbox_mbs.reduced.power_split import LumpedGear, LumpedMesh, PowerSplitModel
 
 #: seed table: name → (teeth, bore diameter [m])
@@ -249,9 +253,6 @@ def gearbox(layout_kind: str = "point", slices_per_half: int = 20, mesh_damping_
     """
     from dataclasses import replace as _replace
 
-    from gearbox_mbs.errors import check_choice, check_real
-    from gearbox_mbs.geometry.iso6336 import iso6336_stiffness
-    from gearbox_mbs.inputs.train import Bearing, GearOnShaft, GearTrain, Mesh, Shaft, ShaftSegment
 
     check_choice("gear_body", gear_body, ("root", "bore"))
     check_choice("coupling", coupling, ("end", "half", "shaft"))

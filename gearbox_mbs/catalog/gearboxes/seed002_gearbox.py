@@ -43,10 +43,11 @@ Everything else is chosen here (the seed does not give it) — values and reason
 
 from __future__ import annotations
 
-from gearbox_mbs.geometry.involute import pair_geometry
-from gearbox_mbs.inputs.gears import GearPair, HerringboneGear, Material
-from gearbox_mbs.inputs.train import Bearing, GearOnShaft, GearTrain, Mesh, Shaft, ShaftSegment
 from gearbox_mbs.catalog.gearboxes import seed002_gears as seed_gears
+from gearbox_mbs.geometry.involute import pair_geometry
+from gearbox_mbs.inputs.gears import GearPair, HerringboneGear
+from gearbox_mbs.inputs.material import Material
+from gearbox_mbs.inputs.train import Bearing, GearOnShaft, GearTrain, Mesh, Shaft, ShaftSegment
 
 BEARING_Z = 0.65
 SPEED_RPM = 600.0          # see module docstring (seed: "300 rpm", inconsistent with GMF 250 Hz)

@@ -12,9 +12,10 @@ of the pinion right-handed), and zero backlash for the mesh itself (bearing play
 
 import math
 
-from gearbox_mbs.inputs.gears import GearPair, HerringboneGear, Material
+from gearbox_mbs.inputs.gears import GearPair, HerringboneGear
+from gearbox_mbs.inputs.material import SEED002_STEEL
 
-MATERIAL = Material(youngs_modulus=200e9, poisson_ratio=0.285, density=7850.0, name="steel (seed 002)")
+MATERIAL = SEED002_STEEL   # E 200 GPa, ν 0.285 (seed 002), ρ 7850 kg/m³
 
 #: output torque of the seed's load case [N·m] (560 kN·m, ramped over 0.2 s)
 OUTPUT_TORQUE = 560e3

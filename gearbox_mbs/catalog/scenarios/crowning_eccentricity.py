@@ -12,8 +12,8 @@ Usage::
 from __future__ import annotations
 
 from gearbox_mbs.catalog.scenarios import baseline
-from gearbox_mbs.catalog.scenarios.crowning_tilt import CROWNING_M, crowning_deviations
-from gearbox_mbs.catalog.scenarios.eccentricity_0p2mm import ECCENTRICITY_M, MESH, eccentricity_deviation
+from gearbox_mbs.catalog.scenarios.crowning_tilt import crowning_deviations, CROWNING_M
+from gearbox_mbs.catalog.scenarios.eccentricity_0p2mm import eccentricity_deviation, ECCENTRICITY_M, MESH
 
 
 gearbox = baseline.gearbox  # the seed 002/003 gearbox at model size ``level`` (same sizes as the baseline)

@@ -17,6 +17,8 @@ Usage::
 from __future__ import annotations
 
 from gearbox_mbs.catalog.scenarios import baseline
+from gearbox_mbs.post.plotting import results_spectra_figure
+from gearbox_mbs.simulation import Simulation
 
 MESH_FREQUENCY_HZ = 226.2
 Z_PINION = 25
@@ -45,8 +47,6 @@ def housing_spectrum_figure(sc, mesh_frequency_hz: float):
     """Run ``sc`` on the coarse gearbox with the coarse housing (the prediction default element, tet10) and
     plot the spectrum of the first housing acceleration channel (the mesh force if there is none) up to
     4 × ``mesh_frequency_hz`` [Hz]."""
-    from gearbox_mbs.post.plotting import results_spectra_figure
-    from gearbox_mbs.simulation import Simulation
 
     res = Simulation(gearbox("coarse"), sc, housing="coarse").run()
     name = next((k for k in res.channels if k.startswith("housing_acc.")), "mesh_force.pinion-gear.L")

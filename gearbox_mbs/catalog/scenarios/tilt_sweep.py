@@ -16,8 +16,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from gearbox_mbs.post import signal as sig
 from gearbox_mbs.catalog.scenarios import baseline, tilt_0p03deg
+from gearbox_mbs.post import signal as sig
+from gearbox_mbs.simulation import Simulation
 
 TILTS_DEG = tuple(float(v) for v in np.linspace(0.0, 0.03, 7))    # 0, 0.005, …, 0.03°
 MESH = tilt_0p03deg.MESH
@@ -74,7 +75,6 @@ def line_metrics(res, mesh: str = MESH) -> dict:
 def run_sweep(level: str = "coarse", housing: str = "rigid", tilts_deg=TILTS_DEG, quiet: bool = False,
               t_end: float | None = None) -> list[dict]:
     """Run every tilt and return one row of :func:`line_metrics` per tilt (plus ``tilt_deg``, ``status``)."""
-    from gearbox_mbs.simulation import Simulation
 
     rows = []
     gb = gearbox(level)
