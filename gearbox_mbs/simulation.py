@@ -15,7 +15,8 @@ import numpy as np
 
 from gearbox_mbs.errors import check_bool, check_choice, check_int, check_real, ParameterError
 from gearbox_mbs.fem.housing import default_element, ELEMENTS, load_housing
-from gearbox_mbs.inputs.scenario import Scenario, SolverSettings
+from gearbox_mbs.inputs.scenario import Scenario
+from gearbox_mbs.inputs.solver import SolverSettings
 from gearbox_mbs.inputs.train import GearTrain
 from gearbox_mbs.post.results import Results
 
@@ -88,7 +89,7 @@ class Simulation:
     scenario : :class:`~gearbox_mbs.inputs.scenario.Scenario`
     housing : 'rigid' (bearings to ground), 'coarse' / 'full' (the reduced flexible housing of that mesh
         level, :func:`gearbox_mbs.fem.housing.load_housing`), or a reduced housing object
-    solver : :class:`~gearbox_mbs.inputs.scenario.SolverSettings` (default: the scenario's)
+    solver : :class:`~gearbox_mbs.inputs.solver.SolverSettings` (default: the scenario's)
     output : :class:`OutputSettings`
     quiet : no progress bar
     t_end : override of the scenario's simulated time [s]

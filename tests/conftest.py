@@ -1,18 +1,13 @@
-"""Shared test set-up: headless plotting, the repository root on sys.path for ``models``."""
+"""Shared test set-up: headless plotting; the seed 002/003 pair as a fixture. The package is imported as
+installed (nothing here puts the checkout on sys.path; only ``tests/examples`` reaches ``models/``)."""
 
 import os
-import sys
-from pathlib import Path
 
 import matplotlib
 import pytest
 
 matplotlib.use("Agg")
 os.environ.setdefault("MPLBACKEND", "Agg")
-
-ROOT = Path(__file__).resolve().parents[1]
-if str(ROOT) not in sys.path:
-    sys.path.insert(0, str(ROOT))
 
 
 @pytest.fixture(scope="session")

@@ -28,7 +28,8 @@ import numpy as np
 from gearbox_mbs.inputs.material import Material
 from gearbox_mbs.inputs.train import GearTrain
 from gearbox_mbs.reduced.power_split import PowerSplitModel, simulate, static_solution
-from gearbox_mbs.inputs.scenario import Scenario, SolverSettings
+from gearbox_mbs.inputs.scenario import Scenario
+from gearbox_mbs.inputs.solver import SolverSettings
 from gearbox_mbs.catalog.gearboxes import seed001_power_split as seed
 
 T_LOAD = seed.INPUT_TORQUE / 2 * 197 / 32

@@ -1,7 +1,7 @@
 """Compiled (numba) kernel of the sliced half-mesh force law — the same arithmetic as
 :meth:`gearbox_mbs.contact.mesh_force.SlicedHalfMesh.force` / ``jacobian`` (fast path), for speed inside Exudyn.
 
-Tested against the numpy implementation (tests/test_mesh_force.py, tests/test_linear_formulation.py).
+Tested against the numpy implementation (tests/contact/test_mesh_force.py, tests/mbs/test_linear_model.py).
 ``cache=True``: compiled once per machine into the ``numba/`` folder of the per-user cache
 (:mod:`gearbox_mbs.cache`); :func:`announce_compile` says so before the first compilation.
 """

@@ -9,7 +9,7 @@ import warnings
 
 import numpy as np
 
-from gearbox_mbs.inputs.scenario import SolverSettings
+from gearbox_mbs.inputs.solver import SolverSettings
 
 MIN_STEPS_PER_MESH = 40
 
@@ -91,7 +91,7 @@ def run_dynamic(mbs, settings) -> dict:
 
 
 def settings_for(solver: SolverSettings, n_steps: int, dt: float):
-    """:func:`simulation_settings` of a :class:`~gearbox_mbs.inputs.scenario.SolverSettings` for ``n_steps`` of
+    """:func:`simulation_settings` of a :class:`~gearbox_mbs.inputs.solver.SolverSettings` for ``n_steps`` of
     ``dt`` [s]."""
     return simulation_settings(n_steps, dt, method=solver.method, newton_rtol=solver.newton_rtol,
                                newton_max_iter=solver.newton_max_iter, modified_newton=solver.modified_newton,

@@ -26,7 +26,8 @@ import numpy as np
 from gearbox_mbs.catalog.gearboxes import ross_reference_rotor as R
 from gearbox_mbs.errors import check_real, ParameterError
 from gearbox_mbs.fem.shaft_fe import UX, UY
-from gearbox_mbs.inputs.scenario import ramp, Scenario, SolverSettings
+from gearbox_mbs.inputs.scenario import ramp, Scenario
+from gearbox_mbs.inputs.solver import SolverSettings
 from gearbox_mbs.mbs.linear_model import assemble_linear_model, GearLoad, integrate_linear
 from gearbox_mbs.mbs.linear_modes import campbell as _campbell, natural_frequencies
 

@@ -36,7 +36,8 @@ from gearbox_mbs.geometry.iso6336 import iso6336_stiffness
 from gearbox_mbs.geometry.load_distribution import static_load_distribution
 from gearbox_mbs.geometry.slices import HelixSlices, herringbone_slices
 from gearbox_mbs.inputs.gears import GearPair, HelicalGear, ISO53_RACKS
-from gearbox_mbs.inputs.scenario import Scenario, SolverSettings
+from gearbox_mbs.inputs.scenario import Scenario
+from gearbox_mbs.inputs.solver import SolverSettings
 from gearbox_mbs.inputs.train import Shaft, ShaftSegment
 from gearbox_mbs.post import signal as sig
 from gearbox_mbs.post.signal import line_component
@@ -577,96 +578,96 @@ CASES: dict[str, ValidationCase] = {c.name: c for c in (
         "iso6336-example1", "ISO 6336-1 method B mesh stiffness",
         "ISO/TR 6336-30:2017 Example 1 (m_n 8 mm, z 17/103, β 15.8°, rack D, T1 9000 N·m)",
         "c′th, c′, c_γα, c_γβ", Band(0.003, "abs", _ISO_UNIT, "published to 3 decimals from rounded intermediates"),
-        _iso6336_example1, where="tests/test_iso6336.py"),
+        _iso6336_example1, where="tests/geometry/test_iso6336.py"),
     ValidationCase(
         "path-of-contact", "length of path of contact g_α (ISO 21771)",
         "geometric construction: line of action ∩ tip circles (external, spur, internal, shifted)",
-        "g_α", Band(1e-10, "rel", "m", "both exact; round-off only"), _path_of_contact, where="tests/test_geometry.py"),
+        "g_α", Band(1e-10, "rel", "m", "both exact; round-off only"), _path_of_contact, where="tests/geometry/test_involute.py"),
     ValidationCase(
         "slice-mean-stiffness", "thin-slice mesh stiffness: cycle mean",
         "closed form k_n = c_γα b / cos²β_b (ISO 6336-1 c_γα, tooth-normal projection), seed 002 pair",
         "mean of Σ k_j over one mesh cycle", Band(1e-6, "rel", "N/m", "2000-point midpoint rule on a periodic function"),
-        _slice_mean_stiffness, where="tests/test_slices.py"),
+        _slice_mean_stiffness, where="tests/geometry/test_slices.py"),
     ValidationCase(
         "slice-peak-to-peak", "thin-slice mesh stiffness: fluctuation vs overlap ratio",
         "closed form p2p/k_mean = [min(w, d) − max(0, w + d − 1)]/(ε_α ε_β), w = frac ε_β, d = frac ε_α",
         "p2p/k_mean of one helix (rectangular single-pair shape)",
         Band(2e-4, "abs", "-", "piecewise-linear total sampled at 1/8000 cycle"), _slice_peak_to_peak,
-        where="tests/test_slices.py"),
+        where="tests/geometry/test_slices.py"),
     ValidationCase(
         "static-approach", "static load distribution of the perfect seed 002 pair",
         "closed form: F_n = T1/(r_b1 cos β_b), x = F_n/(2 k_mean cos β_b)",
         "rigid approach x; total normal force", Band(1e-9, "rel", "m, N", "linear complementarity solve, round-off"),
-        _static_approach, where="tests/test_load_distribution.py"),
+        _static_approach, where="tests/geometry/test_load_distribution.py"),
     ValidationCase(
         "hb-linear-frf", "harmonic balance, no-impact single-mesh pair",
         "linear FRF f_a/|1 − Ω² + 2iζΩ| (ζ 0.05, f_m 2, f_a 0.05: the teeth never separate)",
         "first-harmonic amplitude of δ", Band(1e-7, "abs", "-", "corrector tolerance 1e-9 × amplification 1/(2ζ)"),
-        _hb_linear_frf, where="tests/test_harmonic_balance.py"),
+        _hb_linear_frf, where="tests/reduced/test_harmonic_balance.py"),
     ValidationCase(
         "duffing-backbone", "harmonic balance + continuation, Duffing oscillator (ζ 0.05, γ 0.1)",
         "first-order Duffing peak: 3ζ²γa⁴ + 4ζ²(1 − ζ²)a² = F², Ω² = 1 − 2ζ² + ¾γa² (hand derivation)",
         "peak amplitude for F = 0.1, 0.2, 0.3", Band(1e-3, "rel", "-", "branch sampled at ΔΩ ≤ 1e-3 (measured ≤ 4e-5)"),
-        _duffing_backbone, where="tests/test_harmonic_balance.py"),
+        _duffing_backbone, where="tests/reduced/test_harmonic_balance.py"),
     ValidationCase(
         "duffing-folds", "harmonic balance + continuation: jump frequencies of the Duffing oscillator",
         "first-order Duffing response: double root of the cubic in a² (discriminant = 0)",
         "fold frequencies Ω for F = 0.2, 0.3",
         Band(1e-3, "abs", "-", "fold = vertex of a parabola through points ≤ 0.002 apart in Ω (measured 3.05e-4)"),
-        _duffing_folds, where="tests/test_harmonic_balance.py"),
+        _duffing_folds, where="tests/reduced/test_harmonic_balance.py"),
     ValidationCase(
         "rk4-vs-hb", "fixed-step RK4 (numba) vs harmonic balance, pair with tooth separation",
         "harmonic balance N = 11 (independent method), seed 000 single-mesh pair at Ω 0.5 and 1.2",
         "max δ on the settled period-1 orbit", Band(0.01, "rel", "-", "the required HB/RK agreement"),
-        _rk4_vs_hb, where="tests/test_reduced_pair.py"),
+        _rk4_vs_hb, where="tests/reduced/test_pair_models.py"),
     ValidationCase(
         "planetary-modes", "star planetary train (seed 004): modal frequencies",
         "independent eigen-solve of the physical 5-DOF K y = ω² M y, written out from the parameters "
         "(rigid mode removed)",
         "elastic natural frequencies (reduced coordinates)", Band(1e-9, "rel", "Hz", "two exact eigen-solves"),
-        _planetary_modes, where="tests/test_planetary.py"),
+        _planetary_modes, where="tests/reduced/test_planetary.py"),
     ValidationCase(
         "planet-mode", "star planetary train: planet mode of multiplicity N − 1",
         "closed form ω² = 2 k cos²β_b r_bp²/I_p (Lin & Parker 1999: sun and ring at rest)",
         "planet-mode frequency for N = 3, 4, 5", Band(1e-9, "rel", "Hz", "exact; eigen-solver round-off"),
-        _planet_mode, where="tests/test_planetary.py"),
+        _planet_mode, where="tests/reduced/test_planetary.py"),
     ValidationCase(
         "power-split-statics", "seed 001 five-gear power split: static mesh forces",
         "closed form: two paths × two helices share T_in: F_n = T_in/(4 r_b3 cos β_b) per half",
         "static normal force of every helix half", Band(1e-9, "rel", "N", "linear static solve, round-off"),
-        _power_split_statics, where="tests/test_power_split.py"),
+        _power_split_statics, where="tests/reduced/test_power_split.py"),
     ValidationCase(
         "spectrum-refined-peak", "amplitude spectrum: Hann peak refined between bins",
         "synthetic tone of amplitude 3 at 251 Hz + 0…0.5 bin",
         "refined peak amplitude", Band(1e-5, "rel", "signal unit", "leakage of the negative-frequency image"),
-        _spectrum_refined_peak, where="tests/test_signal.py"),
+        _spectrum_refined_peak, where="tests/post/test_signal.py"),
     ValidationCase(
         "shaft-pinned-timoshenko", "Exudyn beam shaft (40 elements), pinned–pinned",
         "Timoshenko closed form (Han, Benaroya & Wei, JSV 225 (1999) 935)",
         "first three bending frequencies",
         Band(0.01, "rel", "Hz", "linear elements O(h²): measured +0.07/+0.26/+0.51 % (modes 1–3)"),
-        _shaft_pinned, where="tests/test_mbs.py"),
+        _shaft_pinned, where="tests/mbs/test_builder.py"),
     ValidationCase(
         "shaft-free-timoshenko", "Exudyn beam shaft (40 elements), free–free",
         "independent fine-mesh (400 el.) planar Timoshenko FE, itself checked against the closed form",
         "first three bending frequencies",
         Band(0.01, "rel", "Hz", "40 linear SE(3) elements: measured +0.09/+0.29/+0.55 % (modes 1–3)"),
-        _shaft_free, full=True, where="tests/test_mbs.py"),
+        _shaft_free, full=True, where="tests/mbs/test_builder.py"),
     ValidationCase(
         "gearbox-statics", "Exudyn seed 002 gearbox, constant mesh stiffness, rigid housing",
         "torque balance: F_n = T/(2 r_b2 cos β_b) per helix half",
         "mean mesh force per half", Band(0.01, "rel", "N", "0.06–0.1 s window still holds a little ramp transient"),
-        _gearbox_statics, full=True, where="tests/test_mbs.py, validation/gearbox_exudyn.md"),
+        _gearbox_statics, full=True, where="tests/mbs/test_builder.py, validation/gearbox_exudyn.md"),
     ValidationCase(
         "rigid-limit", "Exudyn gearbox with near-rigid shafts and bearings",
         "independent lumped torsional pair (scipy) fed the same slice stiffness",
         "GMF amplitude of DTE and of the mesh force", Band(0.02, "rel", "m, N", "line amplitude over 10 mesh periods"),
-        _rigid_limit, full=True, where="tests/test_mbs_rigid_limit.py"),
+        _rigid_limit, full=True, where="tests/mbs/test_rigid_limit.py"),
     ValidationCase(
         "housing-reduction", "Craig–Bampton housing (coarse mesh, linear tet4 elements, 30 modes)",
         "full FE of the same mesh (shift-invert eigsh), base clamped, seats RBE2",
         "first 10 elastic frequencies", Band(0.01, "rel", "Hz", "reduction error only"),
-        _housing_reduction, full=True, where="tests/test_housing.py, validation/housing.md"),
+        _housing_reduction, full=True, where="tests/fem/test_housing.py, validation/housing.md"),
 )}
 
 

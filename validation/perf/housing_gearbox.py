@@ -26,7 +26,7 @@ import time
 import numpy as np
 
 from gearbox_mbs.io import save_json_atomic
-from gearbox_mbs.inputs.scenario import SolverSettings
+from gearbox_mbs.inputs.solver import SolverSettings
 from gearbox_mbs.simulation import Simulation
 from gearbox_mbs.post.signal import line_component
 from gearbox_mbs.catalog.gearboxes import seed002_gearbox as seed

@@ -19,7 +19,8 @@ Usage::
 from __future__ import annotations
 
 from gearbox_mbs.catalog.gearboxes import seed002_gearbox as seed
-from gearbox_mbs.inputs.scenario import Scenario, SolverSettings
+from gearbox_mbs.inputs.scenario import Scenario
+from gearbox_mbs.inputs.solver import SolverSettings
 
 LEVELS = ("test", "coarse", "full")
 

@@ -6,7 +6,7 @@ torque reversed (``torque < 0``): the speed-controlled input now brakes. Tooth f
 models friction on the drive flank only and refuses coast with μ > 0. What a user sees: ``mesh_force`` < 0
 (back-flank contact, force along the mirrored normal), ``contact_fraction`` = 0 (it counts the drive
 flank), ``torque.input`` < 0; ``dte`` keeps its drive-flank reference, so its mean sits one backlash
-(plus the centres' separation) below the forward one. Checks: ``tests/test_coast_drive.py``,
+(plus the centres' separation) below the forward one. Checks: ``tests/integration/test_coast_drive.py``,
 ``validation/gearbox_exudyn.md``.
 
 Usage::

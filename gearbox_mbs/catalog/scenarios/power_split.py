@@ -26,7 +26,8 @@ Usage::
 from __future__ import annotations
 
 from gearbox_mbs.catalog.gearboxes import seed001_power_split as seed
-from gearbox_mbs.inputs.scenario import Scenario, SolverSettings
+from gearbox_mbs.inputs.scenario import Scenario
+from gearbox_mbs.inputs.solver import SolverSettings
 
 LEVELS = ("test", "coarse", "full")
 #: load torque of each output shaft [N·m] (equal split)

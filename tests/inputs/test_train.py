@@ -8,7 +8,8 @@ import pytest
 from gearbox_mbs.errors import ParameterError
 from gearbox_mbs.mbs.shaft import node_positions, section_properties
 from gearbox_mbs.inputs.train import Bearing, Mesh, Shaft, ShaftSegment
-from gearbox_mbs.inputs.scenario import Scenario, SolverSettings, ramp, ramp_integral
+from gearbox_mbs.inputs.scenario import Scenario, ramp, ramp_integral
+from gearbox_mbs.inputs.solver import SolverSettings
 from gearbox_mbs.catalog.gearboxes import seed002_gearbox as seed
 
 

@@ -19,8 +19,8 @@ from gearbox_mbs.geometry.slices import HelixSlices, normal_sign
 from gearbox_mbs.contact.mesh_force import SlicedHalfMesh, TabulatedStiffness, half_mesh_geometry
 # the builder's shaft-node reference orientation (local x → global z) and node coordinates [u, Δp] for
 # R = R_tilt R_z(spin) R_ref, and the central-difference Jacobians, shared with the force-law tests
-from test_mesh_force import P_REF, fd_jacobians
-from test_mesh_force import q_from as q_node
+from helpers import P_REF, fd_jacobians
+from helpers import q_from as q_node
 
 OMEGA = 62.8          # pinion speed magnitude [rad/s] (600 r/min)
 S = 5                 # slices per half

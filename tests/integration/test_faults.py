@@ -23,8 +23,9 @@ import pytest
 
 from gearbox_mbs.cli import main
 from gearbox_mbs.errors import ParameterError
+from helpers import REPO
 
-COARSE_MESH = Path(__file__).resolve().parents[1] / "gearbox_mbs" / "catalog" / "meshes" / "housing_coarse.msh"
+COARSE_MESH = REPO / "gearbox_mbs" / "catalog" / "meshes" / "housing_coarse.msh"
 GEARS = ["--z1", "25", "--z2", "80", "--mn", "0.01", "--beta-deg", "30"]
 CLI = [sys.executable, "-m", "gearbox_mbs"]
 
@@ -243,7 +244,8 @@ def _gearbox_and_scenario():
 
 def _api_cases():
     from gearbox_mbs.post.results import Results
-    from gearbox_mbs.inputs.scenario import Scenario, SolverSettings
+    from gearbox_mbs.inputs.scenario import Scenario
+    from gearbox_mbs.inputs.solver import SolverSettings
     from gearbox_mbs.simulation import Simulation
     from gearbox_mbs.workflows.study import StudySettings, run_study
     gb, sc = _gearbox_and_scenario()
@@ -282,7 +284,7 @@ def test_api_wrong_types_name_the_field_in_one_line(i, tmp_path, monkeypatch):
 
 
 def test_solver_settings_accept_numpy_bools():
-    from gearbox_mbs.inputs.scenario import SolverSettings
+    from gearbox_mbs.inputs.solver import SolverSettings
     s = SolverSettings(modified_newton=np.False_)
     assert s.modified_newton is False
 

@@ -5,7 +5,8 @@ import numpy as np
 import pytest
 
 from gearbox_mbs.geometry.involute import pair_geometry
-from gearbox_mbs.inputs.scenario import Scenario, SolverSettings
+from gearbox_mbs.inputs.scenario import Scenario
+from gearbox_mbs.inputs.solver import SolverSettings
 from gearbox_mbs.simulation import Simulation
 
 

@@ -18,7 +18,7 @@ def coarse_mesh():
 
 @pytest.fixture(scope="module")
 def coarse():
-    """The coarse housing, 30 modes (the reduction cache; its correctness is tests/test_housing.py's).
+    """The coarse housing, 30 modes (the reduction cache; its correctness is tests/fem/test_housing.py's).
 
     tet4 on purpose: these tests check the superelement plumbing against the same reduced model, not the
     housing's physics, and the tet4 reduction costs ≈ 3 s against 30–40 s for the gearbox's default tet10

@@ -20,33 +20,9 @@ import pytest
 
 from gearbox_mbs.workflows import sweep as sw
 from gearbox_mbs.workflows.sweep_runners import amplitude_at, oscillator_case, results_metrics
+from helpers import FAULTY, REPO, TESTS_DIR, interrupt_after, small_sweep, synthetic_results
 
-FAULTY = "tests.test_sweep:faulty_case"
-ROOT = Path(__file__).resolve().parents[1]
-
-
-def faulty_case(params, seed):
-    """``oscillator_case`` with faults: ``fault`` = "raise", "exit-once" (kill the worker on the first attempt,
-    flagged by the marker file ``marker``) or "exit-always"."""
-    fault = params.get("fault", "")
-    if fault == "raise":
-        raise RuntimeError("injected failure for f_drive_hz=%g" % params["f_drive_hz"])
-    if fault == "exit-once" and not Path(params["marker"]).exists():
-        Path(params["marker"]).write_text("died once")
-        os._exit(17)
-    if fault == "exit-always":
-        os._exit(17)
-    return oscillator_case({k: v for k, v in params.items() if k not in ("fault", "marker")}, seed)
-
-
-def small_sweep(runner="gearbox_mbs.workflows.sweep_runners:oscillator_case", lists=None, n=2, **base) -> sw.Sweep:
-    """Six cases: 3 drive frequencies × 2 random damping draws, measurement noise from the case seed."""
-    return sw.sweep_from_dict({
-        "name": "small", "runner": runner, "seed": 7,
-        "base": {"f_n_hz": 20.0, "noise_m": 1e-6, **base},
-        "grid": {"f_drive_hz": [10.0, 18.0, 26.0]},
-        **({"list": lists} if lists else {}),
-        "random": {"n": n, "zeta": {"dist": "uniform", "low": 0.1, "high": 0.3}}})
+ROOT = REPO   # the checkout (models/, docs/)
 
 
 @pytest.fixture(scope="module")
@@ -131,7 +107,7 @@ def test_load_sweep_toml_and_python(tmp_path):
 
 
 def test_shipped_sweeps_load():
-    root = Path(__file__).resolve().parents[1] / "models" / "sweeps"
+    root = REPO / "models" / "sweeps"
     tilt = sw.load_sweep(root / "tilt_sweep.toml")
     assert [c.varied["tilt_deg"] for c in tilt.cases()] == [0.0, 0.005, 0.01, 0.015, 0.02, 0.025, 0.03]
     mc = sw.load_sweep(root / "tolerance_mc.toml").cases()
@@ -162,29 +138,9 @@ def test_oscillator_runner_matches_closed_form():
     assert m["amplitude_analytic_m"] == pytest.approx(1.0 / k / math.sqrt((1 - 1.69) ** 2 + (0.26) ** 2))
 
 
-def _synthetic_results(path, f_m, amp_l, amp_r, acc_xyz, dte_pp, bearing_peak):
-    """A results file in the docs/architecture.md contract with known lines at the mesh frequency ``f_m``."""
-    t = np.arange(0, 1.0, 1 / 8192.0)
-    w = 2 * np.pi * f_m
-    arrays = {"time": t,
-              "mesh_force.pinion-gear.L": 1e5 + amp_l * np.cos(w * t) + 0.2 * amp_l * np.cos(2 * w * t),
-              "mesh_force.pinion-gear.R": 1e5 + amp_r * np.sin(w * t),
-              "dte.pinion-gear.L": 1e-5 + 0.5 * dte_pp * np.cos(w * t),
-              "dte.pinion-gear.R": 1e-5 + 0.25 * dte_pp * np.cos(w * t),
-              "bearing_force.input-fixed.x": bearing_peak * 0.6 * np.ones_like(t),
-              "bearing_force.input-fixed.y": bearing_peak * 0.8 * np.ones_like(t),
-              "bearing_force.input-fixed.z": np.zeros_like(t),
-              "bearing_force.output-floating.x": 0.5 * bearing_peak * np.cos(w * t)}
-    for ax, a in zip("xyz", acc_xyz):
-        arrays[f"housing_acc.seat-input-fixed.{ax}"] = a * np.cos(w * t + 1.0)
-        arrays[f"housing_acc.top.{ax}"] = 0.1 * a * np.cos(w * t)
-    from gearbox_mbs.io import save_npz_atomic
-    save_npz_atomic(path, arrays, {"status": "ok", "scenario": {"mesh_frequency_hz": f_m, "t_ramp_s": 0.2}})
-
-
 def test_results_metrics_of_contract_channels(tmp_path):
     from gearbox_mbs.io import load_npz
-    _synthetic_results(tmp_path / "r.npz", 250.0, 3000.0, 2000.0, (3.0, 4.0, 12.0), 4e-6, 5e4)
+    synthetic_results(tmp_path / "r.npz", 250.0, 3000.0, 2000.0, (3.0, 4.0, 12.0), 4e-6, 5e4)
     m = results_metrics(*load_npz(tmp_path / "r.npz"))
     # lines of exactly known amplitude over 200 whole mesh periods (window from t_ramp_s = 0.2 s): 0.1 %
     assert m["mesh_force_amp_L_n"] == pytest.approx(3000.0, rel=1e-3)
@@ -202,11 +158,11 @@ def test_scenario_adapter_through_a_sweep(tmp_path):
     scen = tmp_path / "models" / "scenarios" / "fake.py"
     scen.parent.mkdir(parents=True)
     scen.write_text(
-        "import sys\nsys.path.insert(0, %r)\nfrom test_sweep import _synthetic_results\n"
+        "import sys\nsys.path.insert(0, %r)\nfrom helpers import synthetic_results\n"
         "def run_case(params, *, seed, out, quiet):\n"
         "    if params['tilt_deg'] < 0: raise ValueError('tilt_deg must be >= 0')\n"
-        "    _synthetic_results(out, 250.0, 1e3 * (1 + 100 * params['tilt_deg']), 1e3, (0, 0, 1.0), 1e-6, 1e4)\n"
-        % str(Path(__file__).parent))
+        "    synthetic_results(out, 250.0, 1e3 * (1 + 100 * params['tilt_deg']), 1e3, (0, 0, 1.0), 1e-6, 1e4)\n"
+        % str(TESTS_DIR))
     sweep_file = tmp_path / "models" / "sweeps" / "s.toml"
     sweep_file.parent.mkdir(parents=True)
     sweep_file.write_text('name = "fake"\nscenario = "models/scenarios/fake.py"\n'
@@ -259,17 +215,6 @@ def test_random_sweep_plots(reference, tmp_path):
     paths = sw.write_plot_files(s, tmp_path, rows, metrics=["amplitude_m"])
     assert {p.name for p in paths} == {"amplitude_m_vs.png", "amplitude_m_dist.png"}
     assert all(p.stat().st_size > 1000 for p in paths)
-
-
-def interrupt_after(n: int):
-    """An ``on_case_done`` hook that raises KeyboardInterrupt (Ctrl-C) when the ``n``-th case is done."""
-    done = []
-
-    def hook(case, rec):
-        done.append(case.id)
-        if len(done) == n:
-            raise KeyboardInterrupt
-    return hook
 
 
 @pytest.mark.slow      # ≈ 5 s under load: outside the default suite's budget, run in CI's selection
@@ -355,10 +300,10 @@ def test_killed_sweep_process_resumes(tmp_path):
     """SIGKILL the whole ``gearbox-mbs sweep`` process part-way; the re-run finishes with the same table."""
     sweep_file = tmp_path / "small.py"
     sweep_file.write_text(
-        "import sys\nsys.path.insert(0, %r)\nfrom test_sweep import small_sweep\n"
+        "import sys\nsys.path.insert(0, %r)\nfrom helpers import small_sweep\n"
         "s = small_sweep(steps_per_period=1024)\n"  # slower cases so that the kill lands part-way
         "SWEEP = {'name': s.name, 'runner': s.runner, 'seed': s.seed, 'base': s.base, 'grid': s.grid,\n"
-        "         'random': {'n': s.n_random, **s.random}}\n" % str(Path(__file__).parent))
+        "         'random': {'n': s.n_random, **s.random}}\n" % str(TESTS_DIR))
     out = tmp_path / "out"
     env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(ROOT), os.environ.get("PYTHONPATH", "")])}
     cmd = [sys.executable, "-m", "gearbox_mbs", "sweep", str(sweep_file), "--out", str(out), "--workers", "2",
@@ -381,19 +326,19 @@ def test_killed_sweep_process_resumes(tmp_path):
 def test_scenario_entry_point_styles(tmp_path):
     """``run(**overrides)`` keyword style; dict-of-arrays and ``.save(path)`` returns; a failed status raises."""
     from gearbox_mbs.workflows.sweep_runners import run_scenario_case
-    helper = str(Path(__file__).parent)
+    helper = str(TESTS_DIR)
     (tmp_path / "kw.py").write_text(
-        f"import sys\nsys.path.insert(0, {helper!r})\nfrom test_sweep import _synthetic_results\n"
+        f"import sys\nsys.path.insert(0, {helper!r})\nfrom helpers import synthetic_results\n"
         "from gearbox_mbs.io import load_npz\n"
         "def run(tilt_deg=0.0, *, out, status='ok'):\n"
-        "    _synthetic_results(out, 200.0, 500.0 + tilt_deg, 400.0, (1.0, 0.0, 0.0), 1e-6, 1e3)\n"
+        "    synthetic_results(out, 200.0, 500.0 + tilt_deg, 400.0, (1.0, 0.0, 0.0), 1e-6, 1e3)\n"
         "    a, m = load_npz(out)\n"
         "    return {**a, 'metadata': {**m, 'status': status}}\n")
     (tmp_path / "obj.py").write_text(
-        f"import sys\nsys.path.insert(0, {helper!r})\nfrom test_sweep import _synthetic_results\n"
+        f"import sys\nsys.path.insert(0, {helper!r})\nfrom helpers import synthetic_results\n"
         "class R:\n"
         "    def save(self, path):\n"
-        "        _synthetic_results(path, 200.0, 700.0, 400.0, (0.0, 2.0, 0.0), 1e-6, 1e3)\n"
+        "        synthetic_results(path, 200.0, 700.0, 400.0, (0.0, 2.0, 0.0), 1e-6, 1e3)\n"
         "def run_case(params, seed):\n"
         "    return R()\n")
     m = run_scenario_case({"scenario": "kw.py", "tilt_deg": 100.0}, 0, workdir=tmp_path / "a", sweep_dir=tmp_path)

@@ -6,14 +6,14 @@ import os
 import subprocess
 import sys
 from dataclasses import replace
-from pathlib import Path
 
 import pytest
 
 from gearbox_mbs.workflows import validation as vc
 from gearbox_mbs.cli import main
+from helpers import REPO
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = REPO   # the checkout (models/, docs/)
 
 #: cheap cases (no numba kernel, no Exudyn, no continuation)
 FAST = ["iso6336-example1", "path-of-contact", "slice-mean-stiffness", "slice-peak-to-peak", "static-approach",

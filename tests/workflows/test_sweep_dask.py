@@ -9,7 +9,7 @@ import pytest
 pytest.importorskip("distributed")
 
 from gearbox_mbs.workflows import sweep as sw  # noqa: E402
-from test_sweep import FAULTY, interrupt_after, small_sweep  # noqa: E402
+from helpers import FAULTY, interrupt_after, small_sweep  # noqa: E402
 
 
 @pytest.fixture(scope="module")

@@ -16,7 +16,8 @@ import pytest
 
 from gearbox_mbs.errors import ParameterError
 from gearbox_mbs.geometry.involute import pair_geometry
-from gearbox_mbs.inputs.scenario import Scenario, SolverSettings
+from gearbox_mbs.inputs.scenario import Scenario
+from gearbox_mbs.inputs.solver import SolverSettings
 from gearbox_mbs.catalog.gearboxes import seed002_gearbox as seed
 from helpers import mean_mesh_and_bearing_forces
 

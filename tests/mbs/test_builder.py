@@ -11,7 +11,8 @@ from gearbox_mbs.geometry.involute import pair_geometry
 from helpers import mean_mesh_and_bearing_forces
 from gearbox_mbs.inputs.train import Shaft, ShaftSegment
 from gearbox_mbs.post.results import Results
-from gearbox_mbs.inputs.scenario import Scenario, SolverSettings
+from gearbox_mbs.inputs.scenario import Scenario
+from gearbox_mbs.inputs.solver import SolverSettings
 from gearbox_mbs.simulation import Simulation
 from gearbox_mbs.catalog.gearboxes import seed002_gearbox as seed
 

@@ -9,11 +9,11 @@ numbers behind the figures are tested in the tests of the reduced models and the
 import importlib.util
 import json
 import sys
-from pathlib import Path
 
 import pytest
+from helpers import REPO
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = REPO   # the checkout (models/, docs/)
 _spec = importlib.util.spec_from_file_location("docs_gallery", ROOT / "docs" / "gallery.py")
 gallery = importlib.util.module_from_spec(_spec)
 sys.modules[_spec.name] = gallery          # dataclasses look their module up there

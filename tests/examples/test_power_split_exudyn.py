@@ -141,7 +141,8 @@ def test_rigid_shaft_limit_agrees_with_the_lumped_model():
 @pytest.mark.slow
 def test_exudyn_stage_means_match_the_lumped_statics():
     from gearbox_mbs.reduced.power_split import static_solution
-    from gearbox_mbs.inputs.scenario import Scenario, SolverSettings
+    from gearbox_mbs.inputs.scenario import Scenario
+    from gearbox_mbs.inputs.solver import SolverSettings
     from gearbox_mbs.simulation import Simulation
     from validation.seed001_power_split_crosscheck import T_LOAD, exudyn_subtrain, lumped_subtrain
 

@@ -3,8 +3,8 @@
 import numpy as np
 import pytest
 
-from gearbox_mbs.contact.mesh_force import (SlicedHalfMesh, half_mesh_geometry, quat_right_matrix,
-                                    reference_map, tilt_spin)
+from gearbox_mbs.contact.mesh_force import SlicedHalfMesh, half_mesh_geometry, reference_map, tilt_spin
+from helpers import P_REF, fd_jacobians, q_from
 
 # seed-002 like pair (z 25/32, mn 25 mm, β 26°, αn 20°), standard involute relations written out here
 Z1, Z2, MN = 25, 32, 0.025
@@ -17,21 +17,6 @@ P_BT = np.pi * MN * np.cos(ALPHA_T) / np.cos(BETA)
 A = R1 + R2
 S = 7
 ZETA = np.linspace(-0.12, 0.12, S)
-# node reference orientation: local x (beam axis) -> global z
-P_REF = np.array([np.cos(-np.pi / 4), 0.0, np.sin(-np.pi / 4), 0.0])
-
-
-def q_from(u, tilt_x, tilt_y, spin):
-    """Node coordinates [u, Δp] for a rotation R = R_tilt R_z(spin) R_ref."""
-    pz = np.array([np.cos(spin / 2), 0, 0, np.sin(spin / 2)])
-    ang = np.hypot(tilt_x, tilt_y)
-    ax = np.array([tilt_x, tilt_y, 0.0]) / ang if ang > 0 else np.array([1.0, 0, 0])
-    pt = np.r_[np.cos(ang / 2), np.sin(ang / 2) * ax]
-    # p = pt ⊗ pz ⊗ p_ref
-    p = quat_right_matrix(P_REF) @ (quat_right_matrix(pz) @ pt)
-    return np.r_[u, p - P_REF]
-
-
 def geometry(hand=+1):
     return half_mesh_geometry([0, 0, 0.245], [A, 0, 0.245], +1, ALPHA_T, BETA_B, hand, R1, ZETA,
                               ra1=R1 + MN, ra2=R2 + MN, rb1=RB1, rb2=RB2, p_bt=P_BT,
@@ -70,18 +55,6 @@ def test_tilt_spin_recovers_composed_rotation():
         # the tilt is the axis-direction component sin θ: O(θ³/6) ≈ 1.3e-9 rad at 2 mrad
         assert gx == pytest.approx(tx, abs=1e-8) and gy == pytest.approx(ty, abs=1e-8)
         assert gphi == pytest.approx(phi, abs=1e-6)
-
-
-def fd_jacobians(law, t, q, qt, h=1e-9):
-    """Central differences of −Q of ``law`` with respect to q (step h) and q_t (step 1e3 h)."""
-    Jq = np.empty((14, 14))
-    Jt = np.empty((14, 14))
-    for i in range(14):
-        d = np.zeros(14)
-        d[i] = h
-        Jq[:, i] = -(law.force(t, q + d, qt) - law.force(t, q - d, qt)) / (2 * h)
-        Jt[:, i] = -(law.force(t, q, qt + 1e3 * d) - law.force(t, q, qt - 1e3 * d)) / (2e3 * h)
-    return Jq, Jt
 
 
 def state(rng, t, e1, e2):

@@ -14,7 +14,8 @@ import numpy as np
 import pytest
 
 from gearbox_mbs.geometry.deviations import HalfDeviation
-from gearbox_mbs.inputs.scenario import Scenario, SolverSettings
+from gearbox_mbs.inputs.scenario import Scenario
+from gearbox_mbs.inputs.solver import SolverSettings
 from gearbox_mbs.simulation import Simulation
 from gearbox_mbs.catalog.gearboxes import seed002_gearbox as seed
 

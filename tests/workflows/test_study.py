@@ -1,7 +1,7 @@
 """The seed 002/003 error-scenario study (gearbox_mbs.workflows.study, `gearbox-mbs study`): invariants of its cases,
 the shape of its table, resume, and one deviation definition for scenario scripts and sweeps.
 
-The other two invariants of issue 5 run slow and live in tests/test_compare_scenarios.py (not duplicated here):
+The other two invariants of issue 5 run slow and live in tests/integration/test_compare_scenarios.py (not duplicated here):
 ``test_crowning_lowers_the_mesh_force_at_the_mesh_frequency_under_tilt`` and
 ``test_eccentricity_puts_a_line_at_the_eccentric_shaft_frequency``.
 """
@@ -14,6 +14,7 @@ import pytest
 
 from gearbox_mbs.workflows import study
 from gearbox_mbs.workflows.study import StudySettings
+from helpers import REPO
 
 # a tiny run: test model (8/8 shaft elements, 6 slices), rigid housing, 0.03 s load ramp, 0.06 s steady window
 SMALL = StudySettings(level="test", housing="rigid", t_end=0.12, steady_start=0.06)
@@ -168,8 +169,7 @@ def test_sweep_adapter_builds_the_scenario_scripts_deviations(script, params):
     mod = importlib.import_module(f"gearbox_mbs.catalog.scenarios.{script}")
     want = set(mod.scenario("test").deviations["pinion-gear"])
     assert set(standard_deviations(dict(params), defaults=study.SEED_DEVIATIONS)) == want
-    from pathlib import Path
-    base = load_sweep(Path(__file__).resolve().parents[1] / "models/sweeps/tolerance_mc.toml").base
+    base = load_sweep(REPO / "models/sweeps/tolerance_mc.toml").base
     keys = {k: v for k, v in base.items() if k not in ("level", "housing")}
     assert set(standard_deviations({**keys, **params})) == want
 
