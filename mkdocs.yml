@@ -28,13 +28,13 @@ nav:
   - API reference:
       - api/index.md
       - Simulation and results: api/simulation.md
-      - Parameters: api/params.md
+      - Inputs: api/inputs.md
       - Geometry: api/geometry.md
-      - Mesh force law: api/mesh_force.md
+      - Contact: api/contact.md
       - Multibody model: api/mbs.md
       - Housing FE: api/fem.md
       - Reduced models: api/reduced.md
-      - Signals and measured data: api/signal.md
+      - Post-processing: api/post.md
       - Studies and sweeps: api/workflows.md
   - Gallery: gallery.md
   - Validation: validation.md
