@@ -38,9 +38,11 @@ x = a, y = 0), so seat markers sit exactly where the bearing nodes of the shafts
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass, field
 
 import numpy as np
+import scipy.linalg
 
 from gearbox_mbs.errors import check_choice, check_real
 from gearbox_mbs.fem.craig_bampton import ReducedHousing
@@ -48,8 +50,45 @@ from gearbox_mbs.mbs.matrices import sparse_container
 
 AXES = ("x", "y", "z")
 FORMULATIONS = ("linear", "ffrf")
-#: housing Rayleigh damping (α [1/s], β [s]) of both gearbox formulations (β = 1e-5 s: 1.6 % of critical at 500 Hz)
-RAYLEIGH_DEFAULT = (0.0, 1.0e-5)
+#: modal damping ratio of every housing mode [-] when none is set (:func:`with_damping`): 2 % of critical, a
+#: stated choice in the usual range of assembled metal structures with bolted joints (≈ 1–5 % of critical, the
+#: joints dominating the material's ≈ 0.1 %; Harris' Shock and Vibration Handbook, Piersol & Paez eds., 6th ed.,
+#: 2010, the chapter on damping of structures). The seed gives no housing damping; validation/seed002_study.md
+#: gives the study's sensitivity at 1, 2 and 3 %.
+HOUSING_DAMPING_RATIO = 0.02
+#: Rayleigh (α [1/s], β [s]) used by both gearbox formulations: (None, None) = no Rayleigh damping, the housing
+#: is damped modally with its :func:`damping_ratio` (a Rayleigh β = 1e-5 s would give ζ = πfβ: 0.8 % at 250 Hz)
+RAYLEIGH_DEFAULT = (None, None)
+
+
+def damping_ratio(housing: ReducedHousing):
+    """Modal damping ratio(s) [-] of ``housing``: a float, or one per mode (ascending frequency, the last one
+    for every higher mode); :data:`HOUSING_DAMPING_RATIO` unless set by :func:`with_damping`."""
+    return (getattr(housing, "settings", None) or {}).get("modal_damping_ratio", HOUSING_DAMPING_RATIO)
+
+
+def with_damping(housing: ReducedHousing, ratio) -> ReducedHousing:
+    """A copy of ``housing`` whose modes are damped with ``ratio`` [-] (float, or a sequence: one per mode in
+    ascending frequency, the last one for every higher mode; each in [0, 1))."""
+    vals = np.atleast_1d(np.asarray(ratio, dtype=float))
+    if vals.ndim != 1 or vals.size == 0:
+        raise ValueError(f"ratio = {ratio!r} is invalid: need a damping ratio or a sequence of them")
+    for v in vals:
+        check_real("housing_damping_ratio", float(v), 0.0, 1.0, hi_open=True)
+    value = float(vals[0]) if np.ndim(ratio) == 0 else [float(v) for v in vals]
+    return dataclasses.replace(housing, settings={**(housing.settings or {}), "modal_damping_ratio": value})
+
+
+def modal_damping_matrix(M: np.ndarray, K: np.ndarray, ratio) -> np.ndarray:
+    """Damping matrix C = M Φ diag(2 ζᵢ ωᵢ) Φᵀ M that gives every undamped mode (K φ = ω² M φ, ΦᵀMΦ = I) of
+    (M, K) the damping ratio ζᵢ [-] (float, or one per mode in ascending frequency, the last one repeated)."""
+    w2, phi = scipy.linalg.eigh(K, M)
+    omega = np.sqrt(np.clip(w2, 0.0, None))
+    z = np.atleast_1d(np.asarray(ratio, dtype=float))
+    z = z[np.minimum(np.arange(omega.size), z.size - 1)]
+    mp = M @ phi
+    C = (mp * (2.0 * z * omega)[None, :]) @ mp.T
+    return 0.5 * (C + C.T)
 
 
 def interface_sign(housing: ReducedHousing) -> np.ndarray:
@@ -242,19 +281,23 @@ class HousingHandles:
         return out
 
 
-def seat_coordinate_matrices(h: ReducedHousing, alpha: float, beta: float):
-    """Mass, stiffness and Rayleigh damping (α M + β K) of the clamped reduced housing in physical seat
-    coordinates (per seat [u_x, u_y, u_z, θ_x, θ_y, θ_z] about the seat centre [m, rad], then the
-    fixed-interface modal coordinates): q_CB = D q with D = :func:`interface_sign`.
+def seat_coordinate_matrices(h: ReducedHousing, alpha: float | None = None, beta: float | None = None):
+    """Mass, stiffness and damping of the clamped reduced housing in physical seat coordinates (per seat
+    [u_x, u_y, u_z, θ_x, θ_y, θ_z] about the seat centre [m, rad], then the fixed-interface modal coordinates):
+    q_CB = D q with D = :func:`interface_sign`.
 
     Parameters
     ----------
-    h : the reduced housing; alpha : Rayleigh α [1/s]; beta : Rayleigh β [s]
+    h : the reduced housing
+    alpha, beta : Rayleigh α [1/s], β [s]: damping α M + β K; both None (default) = modal damping, every mode
+        of the base-clamped housing (seats free) at :func:`damping_ratio` (:func:`modal_damping_matrix`)
     """
     d = interface_sign(h)
     M = d[:, None] * 0.5 * (h.mass_reduced + h.mass_reduced.T) * d[None, :]
     K = d[:, None] * 0.5 * (h.stiffness_reduced + h.stiffness_reduced.T) * d[None, :]
-    return M, K, alpha * M + beta * K
+    if alpha is None and beta is None:
+        return M, K, modal_damping_matrix(M, K, damping_ratio(h))
+    return M, K, (alpha or 0.0) * M + (beta or 0.0) * K
 
 
 def _matrix_container(A):
@@ -262,8 +305,8 @@ def _matrix_container(A):
     return sparse_container(A, rel_tol=0.0)
 
 
-def add_housing(mbs, housing: ReducedHousing, mass_damping: float = RAYLEIGH_DEFAULT[0],
-                stiffness_damping: float = RAYLEIGH_DEFAULT[1],
+def add_housing(mbs, housing: ReducedHousing, mass_damping: float | None = RAYLEIGH_DEFAULT[0],
+                stiffness_damping: float | None = RAYLEIGH_DEFAULT[1],
                 name: str = "housing", show: bool = True, formulation: str = "linear") -> HousingHandles:
     """Add the reduced housing to ``mbs``, clamped at its base (see the module docstring).
 
@@ -272,7 +315,8 @@ def add_housing(mbs, housing: ReducedHousing, mass_damping: float = RAYLEIGH_DEF
     mbs : Exudyn ``MainSystem``
     housing : from :func:`gearbox_mbs.fem.housing.load_housing`
     mass_damping : Rayleigh α [1/s] on the Craig–Bampton coordinates
-    stiffness_damping : Rayleigh β [s] (default 1e-5 s: 1.6 % of critical at 500 Hz)
+    stiffness_damping : Rayleigh β [s]; both None (default) = modal damping at the housing's
+        :func:`damping_ratio` (:data:`HOUSING_DAMPING_RATIO` = 2 % unless set by :func:`with_damping`)
     name : object name
     show : draw the housing surface in the Exudyn renderer (ffrf only; the linear superelement is not drawn)
     formulation : ``"linear"`` (fixed-base superelement with constant matrices; default) or ``"ffrf"``
@@ -283,8 +327,10 @@ def add_housing(mbs, housing: ReducedHousing, mass_damping: float = RAYLEIGH_DEF
     HousingHandles with ``.seat_markers`` (name → marker) and ``.add_acceleration_sensor``.
     """
     formulation = check_choice("formulation", formulation, FORMULATIONS)
-    mass_damping = check_real("mass_damping", mass_damping, 0.0, 1.0e6)
-    stiffness_damping = check_real("stiffness_damping", stiffness_damping, 0.0, 1.0)
+    if mass_damping is not None:
+        mass_damping = check_real("mass_damping", mass_damping, 0.0, 1.0e6)
+    if stiffness_damping is not None:
+        stiffness_damping = check_real("stiffness_damping", stiffness_damping, 0.0, 1.0)
     if formulation == "linear":
         return _add_linear(mbs, housing, mass_damping, stiffness_damping, name)
     return _add_ffrf(mbs, housing, mass_damping, stiffness_damping, name, show)
@@ -345,7 +391,8 @@ def _add_ffrf(mbs, h: ReducedHousing, mass_damping: float, stiffness_damping: fl
                                               referenceCoordinates=[0] * n_m, initialCoordinates=[0] * n_m,
                                               initialCoordinates_t=[0] * n_m))
     mc = _matrix_container
-    C = mass_damping * h.mass_reduced + stiffness_damping * h.stiffness_reduced
+    d = interface_sign(h)
+    C = d[:, None] * seat_coordinate_matrices(h, mass_damping, stiffness_damping)[2] * d[None, :]   # CB coords
     obj = mbs.AddObject(eii.ObjectFFRFreducedOrder(
         name=name, nodeNumbers=[n_frame, n_modal],
         massMatrixReduced=mc(h.mass_reduced), stiffnessMatrixReduced=mc(h.stiffness_reduced),

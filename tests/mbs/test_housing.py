@@ -5,6 +5,7 @@ import dataclasses
 
 import numpy as np
 import pytest
+import scipy.linalg
 
 from gearbox_mbs.fem import housing as fh
 from gearbox_mbs.post.signal import line_component
@@ -237,3 +238,45 @@ def test_gearbox_linear_equals_ffrf(coarse):
         if k.startswith(("bearing_force.", "housing_acc.", "mesh_force.")):
             v = ffrf[k]
             np.testing.assert_allclose(lin[k], v, atol=1e-6 * max(np.abs(v).max(), 1.0), err_msg=k)
+
+
+def test_modal_damping_free_decay_gives_the_set_ratio_per_mode(coarse):
+    """Free response of the superelement alone with ζ = 1 % on mode 1 and 3 % on every higher mode: started
+    with a velocity in modes 1 and 2, each mode's coordinate decays as exp(−ζωt) (the analytic free response
+    of a viscously damped mode; independent of the code); the fitted ζ is within 3 % of the set one, and no
+    energy leaks into mode 3. Trapezoidal rule (spectral radius 1: no numerical damping), 100 steps per period
+    of mode 2."""
+    import exudyn as exu
+    from gearbox_mbs.mbs import housing as mh
+
+    damped = mh.with_damping(coarse, [0.01, 0.03])
+    assert mh.damping_ratio(damped) == [0.01, 0.03] and mh.damping_ratio(coarse) == mh.HOUSING_DAMPING_RATIO
+    with pytest.raises(ValueError, match="housing_damping_ratio"):
+        mh.with_damping(coarse, 1.5)
+    M, K, _ = mh.seat_coordinate_matrices(damped)
+    w2, phi = scipy.linalg.eigh(K, M)
+    omega = np.sqrt(w2)
+    v0 = 0.01 * phi[:, 0] + 0.01 * phi[:, 1]            # [m/s] per unit modal velocity
+    sc, mbs, h = _system(damped)
+    n_seat = len(coarse.seat_names)
+    for k, s in enumerate(coarse.seat_names):
+        mbs.SetNodeParameter(h.seat_nodes[s], "initialVelocities", v0[6 * k:6 * k + 6].tolist())
+    mbs.SetNodeParameter(h.modal_node, "initialCoordinates_t", v0[6 * n_seat:].tolist())
+    h.add_modal_sensor()
+    mbs.Assemble()
+    ss = _settings()
+    period2 = 2 * np.pi / omega[1]
+    ss.timeIntegration.endTime = 12 * 2 * np.pi / omega[0]
+    ss.timeIntegration.numberOfSteps = int(round(ss.timeIntegration.endTime / period2 * 100))
+    ss.solution.sensors.writePeriod = 0.999 * ss.timeIntegration.endTime / ss.timeIntegration.numberOfSteps
+    exu.SolveDynamic(mbs, ss, solverType=exu.DynamicSolverType.TrapezoidalIndex2)
+    t, q_cb = h.modal_history()
+    q = q_cb * mh.interface_sign(coarse)[None, :]           # physical seat coordinates
+    eta = q @ (M @ phi[:, :3])                               # modal coordinates (ΦᵀMΦ = I)
+    for i, zeta in ((0, 0.01), (1, 0.03)):
+        y = eta[:, i]
+        pk = np.flatnonzero((np.abs(y[1:-1]) > np.abs(y[:-2])) & (np.abs(y[1:-1]) >= np.abs(y[2:]))) + 1
+        rate = -np.polyfit(t[pk], np.log(np.abs(y[pk])), 1)[0]       # ζω [1/s]
+        assert len(pk) > 10
+        assert rate / omega[i] == pytest.approx(zeta, rel=0.03)
+    assert np.abs(eta[:, 2]).max() < 1e-6 * np.abs(eta[:, 0]).max()
