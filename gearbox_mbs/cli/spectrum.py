@@ -47,7 +47,7 @@ def add_arguments(p) -> None:
     p.add_argument("--orders", action="store_true",
                    help="order analysis (needs --teeth or a results file): resampled to the shaft angle (from "
                         "--speed-channel, --tacho-channel or the running speed), gear lines in orders, "
-                        "time-synchronous average and FM0/FM4/NA4/SER")
+                        "time-synchronous average and FM0/FM4/NA4/M6A/M8A/SER")
     p.add_argument("--tacho-channel", default=None, metavar="NAME",
                    help="tacho pulse channel of the same file (once per revolution of the --teeth shaft, or "
                         "--pulses-per-rev) for --orders")
@@ -242,7 +242,7 @@ def order_analysis(path, s, x, fs_arg, gmf, shafts, *, speed_channel=None, tacho
     ci = sig.condition_indicators(tsa, teeth)
     return {"speed_profile": source, "samples_per_rev": spr, "n_revolutions": n_rev, "teeth": teeth,
             "lines": rows, "tsa_rms": float(np.sqrt(np.mean((tsa - tsa.mean()) ** 2))), "fm0": ci.fm0,
-            "fm4": ci.fm4, "na4": ci.na4, "ser": ci.ser, "notices": list(fit.notes)}
+            "fm4": ci.fm4, "na4": ci.na4, "m6a": ci.m6a, "m8a": ci.m8a, "ser": ci.ser, "notices": list(fit.notes)}
 
 
 def _check_window(window) -> None:

@@ -17,7 +17,7 @@ Everything here works on a uniformly sampled 1-D signal ``x`` [unit of the signa
 - :func:`estimate_speed` — the running speed of a record from its gear lines near a nominal speed;
 - :func:`order_axis`, :func:`waterfall`, :func:`order_track` — orders and run-up (STFT) analysis;
 - :func:`speed_from_tacho`, :func:`angular_resample`, :func:`order_spectrum`,
-  :func:`time_synchronous_average`, :func:`condition_indicators` (FM0, FM4, NA4, SER),
+  :func:`time_synchronous_average`, :func:`condition_indicators` (FM0, FM4, NA4, M6A, M8A, SER),
   :func:`envelope_spectrum` — the order domain.
 """
 
@@ -44,7 +44,7 @@ __all__ = [
     "label_frequency", "label_peaks", "phase_at", "cross_phase", "LineFit", "LINE_FIT_WINDOWS", "fit_lines",
     "fit_gear_lines", "SpeedEstimate", "estimate_speed", "line_component", "order_axis", "waterfall", "order_track",
     "speed_from_tacho", "angular_resample", "order_spectrum", "time_synchronous_average", "ConditionIndicators",
-    "condition_indicators", "envelope_spectrum", "annotate_lines", "spectrum_figure",
+    "condition_indicators", "normalised_moment", "envelope_spectrum", "annotate_lines", "spectrum_figure",
 ]
 
 
@@ -1525,6 +1525,10 @@ class ConditionIndicators:
         (Hanna et al., GE Bently Nevada 2011).
     residual, difference : ndarray [unit]
         The two signals (one revolution).
+    m6a, m8a : float [-]
+        Normalised 6th and 8th moments of the difference signal d (Martin 1989; Zakrajsek, Townsend & Decker,
+        NASA TM-105950, 1993): M6A = N² Σ(d − d̄)⁶ / [Σ(d − d̄)²]³, M8A = N³ Σ(d − d̄)⁸ / [Σ(d − d̄)²]⁴; a
+        Gaussian d gives 15 and 105, a sine 5/2 and 35/8; more sensitive to a local fault than FM4.
     """
 
     fm0: float
@@ -1533,17 +1537,28 @@ class ConditionIndicators:
     ser: float
     residual: np.ndarray = field(repr=False)
     difference: np.ndarray = field(repr=False)
+    m6a: float = math.nan
+    m8a: float = math.nan
 
 
 def _kurtosis(d: np.ndarray, var: float | None = None) -> float:
+    return normalised_moment(d, 4, var)
+
+
+def normalised_moment(d, order: int, var: float | None = None) -> float:
+    """Normalised central moment mean((d − d̄)^order) / var^(order/2) [-] of a signal ``d`` [unit]: 4 gives the
+    kurtosis (FM4), 6 and 8 Martin's M6A and M8A; ``var`` [unit²] replaces d's own variance (NA4); NaN for a
+    constant ``d``."""
+    k = check_int("order", order, 2)
+    d = np.asarray(d, dtype=float)
     d = d - d.mean()
-    v = float(np.mean(d ** 2)) if var is None else var
-    return float(np.mean(d ** 4) / v ** 2) if v > 0 else math.nan
+    v = float(np.mean(d ** 2)) if var is None else float(var)
+    return float(np.mean(d ** k) / v ** (k / 2)) if v > 0 else math.nan
 
 
 def condition_indicators(tsa, teeth: int, *, n_shaft: int = 3, n_sidebands_ser: int = 6,
                          history_residual_var: Sequence[float] = ()) -> ConditionIndicators:
-    """FM0, FM4, NA4 and the sideband energy ratio of a time-synchronous average.
+    """FM0, FM4, NA4, M6A, M8A and the sideband energy ratio of a time-synchronous average.
 
     Definitions as reviewed by Lebold, McClintic, Campbell, Byington & Maynard, "Review of vibration
     analysis methods for gearbox diagnostics and prognostics", Proc. 54th MFPT (2000), and Večeř, Kreidl &
@@ -1581,7 +1596,8 @@ def condition_indicators(tsa, teeth: int, *, n_shaft: int = 3, n_sidebands_ser: 
     na4 = _kurtosis(residual, float(np.mean(hist)))
     sb = [z + s for s in range(-n_sidebands_ser, n_sidebands_ser + 1) if s != 0 and 0 < z + s < amp.size]
     ser = float(np.sum(amp[sb]) / amp[z]) if amp[z] > 0 else math.nan
-    return ConditionIndicators(fm0, _kurtosis(difference), na4, ser, residual, difference)
+    return ConditionIndicators(fm0, _kurtosis(difference), na4, ser, residual, difference,
+                               normalised_moment(difference, 6), normalised_moment(difference, 8))
 
 
 def envelope_spectrum(x, fs_hz: float, centre_hz: float, bandwidth_hz: float, window: str = "hann") -> Spectrum:

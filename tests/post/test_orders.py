@@ -94,6 +94,36 @@ def test_condition_indicators_against_their_closed_forms():
     assert sig.condition_indicators(healthy + 0.3 * pulse, Z).fm4 > 10
 
 
+def test_m6a_m8a_of_a_sine_and_of_a_sum_of_sines_are_their_closed_forms():
+    # Martin's M6A/M8A: normalised 6th/8th moments of the difference signal. Reference (independent): the moments
+    # of K equal sines at orders no signed sum of ≤ 8 of which vanishes (5·9^j: base-9 digits; aliasing-free
+    # since 8·3645 < 32768) equal those of K independent random-phase sines, from the cumulants of one sine
+    # (κ2 = 1/2, κ4 = −3/8, κ6 = 5/4, κ8 = −1155/128 for unit amplitude) added K times:
+    #   M6 = 15 − 22.5/K + 10/K²,  M8 = 105 − 315/K + 358.75/K² − 144.375/K³  (K = 1: 5/2 and 35/8; K → ∞: the
+    # Gaussian 15 and 105). None of these orders is a shaft order 1–3, a mesh harmonic or its first sideband.
+    spr = 32768
+    th = np.arange(spr) / spr
+    healthy = np.cos(2 * np.pi * Z * th) + 0.3 * np.cos(2 * np.pi * 2 * Z * th + 0.4)
+    for k in (1, 2, 4):
+        d = sum(0.2 * np.cos(2 * np.pi * 5 * 9 ** j * th + 0.3 * j + 0.1) for j in range(k))
+        ci = sig.condition_indicators(healthy + d, Z)
+        assert ci.fm4 == pytest.approx(3 - 1.5 / k, rel=1e-9)
+        assert ci.m6a == pytest.approx(15 - 22.5 / k + 10 / k ** 2, rel=1e-9)
+        assert ci.m8a == pytest.approx(105 - 315 / k + 358.75 / k ** 2 - 144.375 / k ** 3, rel=1e-9)
+    assert sig.normalised_moment(np.ones(16), 6) != sig.normalised_moment(np.ones(16), 6)     # constant: NaN
+
+
+def test_m6a_m8a_of_a_gaussian_difference_signal_are_15_and_105():
+    # a TSA of white Gaussian noise: its difference signal (a linear projection) is Gaussian, whose normalised
+    # 6th and 8th moments are 15 and 105 (independent). Sampling error of m6/m2³ and m8/m2⁴ over N samples
+    # (delta method, iid): 78.2/√N and 1290/√N, i.e. 0.51 % and 1.2 % for N = 2^20; the band is 4 of them
+    n = 2 ** 20
+    ci = sig.condition_indicators(np.random.default_rng(1).normal(0.0, 1.0, n), Z)
+    assert ci.m6a == pytest.approx(15.0, abs=4 * 78.2 / np.sqrt(n))
+    assert ci.m8a == pytest.approx(105.0, abs=4 * 1290.0 / np.sqrt(n))
+    assert ci.fm4 == pytest.approx(3.0, abs=4 * np.sqrt(24.0 / n))
+
+
 def test_envelope_spectrum_of_an_amplitude_modulated_mesh_line():
     # A(1 + μ cos 2π f1 t) cos 2π GMF t: the envelope of the band around GMF is A(1 + μ cos 2πf1 t), its
     # spectrum reads A·μ at f1 (identity; the band ±3 f1 holds both sidebands)
