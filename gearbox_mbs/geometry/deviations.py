@@ -37,6 +37,19 @@ Contributions (derivations in the docstrings of the helpers):
   its shaft angle θ: d·n = E·n = cos β_b E·t; pinion gap −cos β_b E·t, gear gap +cos β_b E·t;
   for an external mesh driven counter-clockwise E·t = e sin(θ + ψ + α_wt); dE/dθ = e_z × E.
 * backlash                   :func:`half_normal_backlash`: b_n = j_t cos α_wt cos β_b / 2.
+* tooth micro-geometry       ``modification``: a :class:`~gearbox_mbs.geometry.tooth_modifications.FlankModification`
+  of the drive flank (tip and root relief, profile crowning and slope, lead crowning, helix slope, end
+  relief, per-tooth pitch deviations; amounts transverse, so along n they count cos β_b times). Its lead
+  part g_lead(ζ) is phase-independent. Its profile and pitch part differs per tooth pair: pair n of slice j
+  sits at roll position u = φ_j − n with the gap g_n(u) of :func:`~gearbox_mbs.geometry.tooth_modifications.pair_gap`.
+  The slice has one spring (stiffness k_j = Σ_n k_jn, the strip integrals of the single-pair shape of
+  :mod:`~gearbox_mbs.geometry.slices`), so the slice gap is the stiffness-weighted mean
+  g_j = cos β_b (Σ_n k_jn g_n / Σ_n k_jn + g_lead(ζ_j)) (:func:`modification_gap`). Then
+  k_j (x − g_j) = Σ_n k_jn (x − g_n): exact as long as every pair of the slice that carries stiffness
+  touches (loads above the design load of a relief, the usual operating range); when a relieved pair
+  lifts off, the slice law keeps pulling on it (a tension spring of that pair) and the loaded STE of
+  :mod:`~gearbox_mbs.geometry.loaded_contact` is the exact reference. Contact beyond the path of contact
+  (corner contact) is not represented (the slices carry no stiffness outside [0, ε_α]).
 
 Back flank (``flank='back'``). The mesh element measures the back flank along its own normal
 n_b = cos β_b t_b + s sin β_b e_z, t_b = the line of action mirrored at the centre line (its e_c component
@@ -47,19 +60,21 @@ point (the mid-path point reflected at the centre line). Against the drive flank
 sign flip: n_b·d = −n·d + 2 cos β_b sin α_wt (d·e_p) (+ the lever of the mirrored point for a tilt), so
 a radial offset along the centre line closes (or opens) both flanks together — the centre distance
 changes. The modifications (crowning, lead and profile slope) are taken as symmetric on both flanks
-and keep their sign; the static TE acts on the drive flank only.
+and keep their sign; the static TE and the ``modification`` (a drive-flank micro-geometry) act on the
+drive flank only.
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
 
 import numpy as np
 
 from gearbox_mbs.errors import ParameterError, check_bool, check_choice, check_int, check_real
 from gearbox_mbs.geometry.involute import PairGeometry, mesh_frame
 from gearbox_mbs.geometry.slices import HelixSlices
+from gearbox_mbs.geometry.tooth_modifications import FlankModification, ResolvedFlank, roll_lengths
 
 GEARS = ("pinion", "gear")
 HALVES = ("L", "R")
@@ -90,6 +105,10 @@ class HalfDeviation:
     eccentricity_phase : ψ [rad], the offset points along e_c at θ + ψ = 0
     lead_slope : f_Hβ [m], gap from −f_Hβ/2 at ζ = −b/2 to +f_Hβ/2 at ζ = +b/2
     profile_slope : f_Hα [m], tip of this gear relieved by f_Hα/2, start of active profile by −f_Hα/2
+    modification : drive-flank micro-geometry of this gear and half: a
+        :class:`~gearbox_mbs.geometry.tooth_modifications.FlankModification` (its gear and half must be these),
+        or its non-default fields as a mapping or (name, value) pairs; amounts transverse [m]. Stored as the
+        sorted (name, value) pairs (JSON-able); :attr:`flank_modification` gives the object back.
     """
 
     gear: str = "pinion"
@@ -103,6 +122,7 @@ class HalfDeviation:
     eccentricity_phase: float = 0.0
     lead_slope: float = 0.0
     profile_slope: float = 0.0
+    modification: tuple = ()
 
     def __post_init__(self):
         check_choice("gear", self.gear, GEARS)
@@ -127,6 +147,52 @@ class HalfDeviation:
         check_real("eccentricity_phase", self.eccentricity_phase, -1e3, 1e3, unit="rad")
         check_real("lead_slope", self.lead_slope, -1e-2, 1e-2, unit="m")
         check_real("profile_slope", self.profile_slope, -1e-2, 1e-2, unit="m")
+        object.__setattr__(self, "modification", _modification_pairs(self.modification, self.gear, self.half))
+
+    @property
+    def flank_modification(self) -> FlankModification | None:
+        """The :class:`~gearbox_mbs.geometry.tooth_modifications.FlankModification` of ``modification``
+        (``None`` when there is none)."""
+        if not self.modification:
+            return None
+        return FlankModification(gear=self.gear, half=self.half, **dict(self.modification))
+
+
+def _modification_pairs(mod, gear: str, half: str) -> tuple:
+    """Canonical (name, value) pairs of the non-default fields of a drive-flank modification (see
+    :class:`HalfDeviation`), checked by building the :class:`FlankModification`."""
+    if isinstance(mod, FlankModification):
+        for key, want in (("gear", gear), ("half", half)):
+            if getattr(mod, key) != want:
+                raise ParameterError(f"modification.{key}", getattr(mod, key),
+                                     f"must be the deviation's {key} {want!r}")
+        fm = mod
+    else:
+        try:
+            items = dict(mod.items()) if hasattr(mod, "items") else dict(tuple(p) for p in mod)
+        except (TypeError, ValueError):
+            raise ParameterError("modification", mod, "must be a FlankModification, a mapping or (name, value) "
+                                 "pairs of its fields") from None
+        bad = sorted(set(items) - {f.name for f in fields(FlankModification)} | (set(items) & {"gear", "half"}))
+        if bad:
+            raise ParameterError("modification", bad, "unknown FlankModification fields (gear and half are "
+                                 "the deviation's own)")
+        fm = FlankModification(gear=gear, half=half, **items)
+    default = FlankModification(gear=gear, half=half)
+    return tuple((f.name, getattr(fm, f.name)) for f in fields(FlankModification)
+                 if f.name not in ("gear", "half") and getattr(fm, f.name) != getattr(default, f.name))
+
+
+def modification_deviations(mods) -> tuple:
+    """One :class:`HalfDeviation` per :class:`~gearbox_mbs.geometry.tooth_modifications.FlankModification` of
+    ``mods`` (same gear and half), ready for a scenario's ``deviations`` — e.g.
+    ``modification_deviations(symmetric_modifications(tip_relief=40e-6))``."""
+    out = []
+    for m in mods:
+        if not isinstance(m, FlankModification):
+            raise ParameterError("mods", type(m).__name__, "must hold FlankModification items")
+        out.append(HalfDeviation(gear=m.gear, half=m.half, modification=m))
+    return tuple(out)
 
 
 def _frame(geom: PairGeometry, hand: int, drive_sign: int):
@@ -248,11 +314,84 @@ def profile_slope_gap(dev: HalfDeviation, slices: HelixSlices, mesh_phase: float
     return g, dg
 
 
+def pair_weights(slices: HelixSlices, mesh_phase: float):
+    """The tooth pairs of every slice and their shares of the slice stiffness at mesh phase φ [cycles].
+
+    Pair n of slice j sits at roll position u = φ_j − n [base pitches from the start of contact]; its
+    stiffness is the strip integral of the single-pair shape, k_jn = k_s w_jn with
+    w = (I(u + Δ/2) − I(u − Δ/2))/Δ (I = ∫f, Δ the slice span; ``average=False``: w = f(u)), so that
+    Σ_n k_jn is exactly :meth:`HelixSlices.stiffness`.
+
+    Returns
+    -------
+    u : (S, M) roll positions [base pitches];  pair : (S, M) pair indices n [-] (int);
+    w, dw_dphase : (S, M) weights [-] and their derivatives w.r.t. φ [1/cycle] (0 for pairs off the strip)
+    """
+    sh = slices._shape
+    pj = slices.slice_phase(float(mesh_phase))
+    n0 = np.floor(pj)
+    h = 0.5 * slices.slice_span if slices.average and slices.slice_span > 1e-12 else 0.0
+    m = np.arange(-math.ceil(h) - 1, math.ceil(sh.ea + h) + 2)
+    u = (pj - n0)[:, None] + m[None, :]
+    if h > 0.0:
+        w = (sh.cum(u + h) - sh.cum(u - h)) / (2.0 * h)
+        dw = (sh.f(u + h) - sh.f(u - h)) / (2.0 * h)
+    else:
+        w, dw = sh.f(u), sh.df(u)
+    return u, n0.astype(np.int64)[:, None] - m[None, :], w, dw
+
+
+def _flank_of(dev: HalfDeviation, slices: HelixSlices) -> ResolvedFlank | None:
+    return ResolvedFlank(dev.flank_modification, slices.geometry) if dev.modification else None
+
+
+def _pairs_at(slices: HelixSlices, mesh_phase: float):
+    """:func:`pair_weights` with the roll lengths (ρ1, ρ2) [m] of the pairs and the weight sums (S,)
+    (Σ w, with 1 where it vanishes, and Σ dw/dφ)."""
+    u, pair, w, dw = pair_weights(slices, mesh_phase)
+    rho1, rho2 = roll_lengths(slices.geometry, u)
+    sw = w.sum(axis=1)
+    ok = sw > 1e-12
+    return pair, w, dw, rho1, rho2, ok, np.where(ok, sw, 1.0), dw.sum(axis=1)
+
+
+def _weighted_profile_gap(flank: ResolvedFlank, slices: HelixSlices, mesh_phase: float, pairs=None):
+    """Stiffness-weighted mean over the pairs of each slice of the profile and pitch gap of ``flank``
+    (transverse) [m], and its derivative w.r.t. the mesh phase [m/cycle], (S,) each (``pairs``: the
+    :func:`_pairs_at` of this phase, if already known)."""
+    geom = slices.geometry
+    pair, w, dw, rho1, rho2, ok, sw, sdw = _pairs_at(slices, mesh_phase) if pairs is None else pairs
+    if flank.mod.gear == "pinion":
+        rho, drho = rho1, geom.p_bt
+    else:
+        rho, drho = rho2, (geom.p_bt if geom.internal else -geom.p_bt)
+    gm = flank.profile(rho) + flank.tooth(pair)
+    dgm = flank.profile_derivative(rho) * drho
+    swg = (w * gm).sum(axis=1)
+    sd = (dw * gm + w * dgm).sum(axis=1)
+    g = np.where(ok, swg / sw, 0.0)
+    dg = np.where(ok, (sd * sw - swg * sdw) / sw ** 2, 0.0)
+    return g, dg
+
+
+def modification_gap(dev: HalfDeviation, slices: HelixSlices, mesh_phase: float):
+    """Drive-flank gap of ``dev.modification`` along the tooth normal, (S,) [m], and its derivative w.r.t.
+    the mesh phase [m/cycle] (module docstring: cos β_b × (stiffness-weighted mean of the pair gaps +
+    lead gap)); zeros without a modification."""
+    s = slices.n_slices
+    flank = _flank_of(dev, slices)
+    if flank is None:
+        return np.zeros(s), np.zeros(s)
+    cb = math.cos(slices.geometry.beta_b)
+    g, dg = _weighted_profile_gap(flank, slices, mesh_phase)
+    return cb * (g + flank.lead(slices.zeta)), cb * dg
+
+
 class _Prepared:
     """Phase-independent parts of one deviation on one half, cached (see :func:`_prepare`)."""
 
     __slots__ = ("dev", "slices", "mods", "tilt_c", "tilt_s", "ecc_c", "ecc_s", "tilt_cb", "tilt_sb", "ecc_cb",
-                 "ecc_sb", "te", "profile", "rotating")
+                 "ecc_sb", "te", "profile", "rotating", "flank", "flank_lead", "flank_profile")
 
 
 _CACHE: dict = {}
@@ -290,6 +429,12 @@ def _prepare(dev: HalfDeviation, slices: HelixSlices, drive_sign: int) -> _Prepa
     pr.ecc_sb = -sgn * dev.eccentricity * float(fr["e_t"] @ n_b)
     pr.te = dev.te_harmonics
     pr.profile = dev.profile_slope != 0.0
+    pr.flank = _flank_of(dev, slices)        # drive-flank micro-geometry (checked against the geometry)
+    cb = math.cos(slices.geometry.beta_b)
+    pr.flank_lead = cb * pr.flank.lead(zeta) if pr.flank is not None else None
+    m = dev.flank_modification
+    pr.flank_profile = m is not None and bool(m.tip_relief or m.root_relief or m.profile_crowning
+                                              or m.profile_slope or m.pitch_deviation)
     _CACHE[key] = pr
     return pr
 
@@ -331,8 +476,8 @@ def slice_gap_flanks(devs, half: str, slices: HelixSlices, mesh_phase: float, th
 
 
 def _gap_parts(devs, half, slices, mesh_phase, theta_pinion, theta_gear, drive_sign):
-    """The parts of the gaps: flank-symmetric modifications (g, dg/dθ_pinion) (S,), static TE (g,
-    dg/dθ_pinion) (uniform scalars, drive flank only), and the rigid mounting deviations of the drive
+    """The parts of the gaps: flank-symmetric modifications (g, dg/dθ_pinion) (S,), drive-flank-only
+    static TE and micro-geometry (g, dg/dθ_pinion) (S,), and the rigid mounting deviations of the drive
     flank and of the back flank, each a list [g, dg/dθ_pinion, dg/dθ_gear] of (S,) arrays [m, m/rad]."""
     check_choice("half", half, HALVES)
     check_choice("drive_sign", drive_sign, (1, -1))
@@ -341,9 +486,10 @@ def _gap_parts(devs, half, slices, mesh_phase, theta_pinion, theta_gear, drive_s
     s = slices.n_slices
     dphi = drive_sign * slices.geometry.z1 / (2.0 * math.pi)  # dφ/dθ_pinion [cycles/rad]
     gs, ds1 = np.zeros(s), np.zeros(s)
-    gt = dt1 = 0.0
+    gt, dt1 = np.zeros(s), np.zeros(s)                # drive flank only: static TE and micro-geometry
     rd = [np.zeros(s), np.zeros(s), np.zeros(s)]      # drive flank: g, dg/dθ_pinion, dg/dθ_gear
     rb = [np.zeros(s), np.zeros(s), np.zeros(s)]      # back flank
+    pairs = None                                      # tooth pairs of the slices, found once per call
     for dev in devs:
         if not isinstance(dev, HalfDeviation):
             raise ParameterError("devs", type(dev).__name__, "must hold HalfDeviation items")
@@ -363,6 +509,16 @@ def _gap_parts(devs, half, slices, mesh_phase, theta_pinion, theta_gear, drive_s
             g1, d1 = _te(pr.te, float(mesh_phase) + slices.phase_offset)
             gt += g1
             dt1 += d1 * dphi
+        # drive-flank micro-geometry: lead part fixed, profile and pitch part weighted over the pairs
+        if pr.flank is not None:
+            gt += pr.flank_lead
+            if pr.flank_profile:
+                if pairs is None:
+                    pairs = _pairs_at(slices, mesh_phase)
+                gp, dgp = _weighted_profile_gap(pr.flank, slices, mesh_phase, pairs)
+                cb = math.cos(slices.geometry.beta_b)
+                gt += cb * gp
+                dt1 += (cb * dphi) * dgp
         # rigid mounting deviations, each flank along its own normal
         for r, tc, ts, ec, es in ((rd, pr.tilt_c, pr.tilt_s, pr.ecc_c, pr.ecc_s),
                                   (rb, pr.tilt_cb, pr.tilt_sb, pr.ecc_cb, pr.ecc_sb)):

@@ -244,6 +244,24 @@ class ResolvedFlank:
             g = g + m.profile_crowning * (2.0 * s) ** 2 + m.profile_slope * s
         return g
 
+    def profile_derivative(self, rho) -> np.ndarray:
+        """d(:meth:`profile`)/dρ at roll lengths ρ [m] → [m/m] (one-sided at the start of a linear relief)."""
+        m, lay = self.mod, self.layout
+        rho = np.asarray(rho, float)
+        d = np.zeros_like(rho)
+        for start, end, amount, shape in ((self.tip_start, lay.rho_tip, m.tip_relief, m.tip_relief_shape),
+                                          (self.root_start, lay.rho_sap, m.root_relief, m.root_relief_shape)):
+            if start is None:
+                continue
+            span = end - start
+            t = np.maximum((rho - start) / span, 0.0)
+            d = d + (amount / span) * (np.where(t > 0, 1.0, 0.0) if shape == "linear" else 2.0 * t)
+        if m.profile_crowning or m.profile_slope:
+            la = lay.rho_tip - lay.rho_sap
+            s = (rho - 0.5 * (lay.rho_tip + lay.rho_sap)) / la
+            d = d + (8.0 * m.profile_crowning * s + m.profile_slope) / la
+        return d
+
     def lead(self, zeta) -> np.ndarray:
         """Gap of the lead modifications at axial positions ζ [m] (from the half centre) → [m]."""
         m, b = self.mod, self.face_width
