@@ -139,4 +139,5 @@ def synthetic_results(path, f_m, amp_l, amp_r, acc_xyz, dte_pp, bearing_peak):
     for ax, a in zip("xyz", acc_xyz):
         arrays[f"housing_acc.seat-input-fixed.{ax}"] = a * np.cos(w * t + 1.0)
         arrays[f"housing_acc.top.{ax}"] = 0.1 * a * np.cos(w * t)
-    save_npz_atomic(path, arrays, {"status": "ok", "scenario": {"mesh_frequency_hz": f_m, "t_ramp_s": 0.2}})
+    # contract metadata keys; the steady window (from 0.2017 s) spans no whole number of mesh periods
+    save_npz_atomic(path, arrays, {"status": "ok", "mesh_frequency_hz": f_m, "steady_start": 0.2017})

@@ -20,6 +20,61 @@ CHANNEL_UNITS = {"mesh_force": "N", "mesh_force_x": "N", "mesh_force_y": "N", "m
                  "contact_fraction": "-"}
 
 
+def _number(value) -> float | None:
+    return float(value) if isinstance(value, (int, float)) and not isinstance(value, bool) else None
+
+
+@dataclass(frozen=True)
+class RunInfo:
+    """The typed view of a results file's metadata: the keys of the results-file contract
+    (docs/architecture.md) that post-processing reads; the full metadata stays in ``Results.metadata``.
+
+    Attributes
+    ----------
+    mesh_frequency_hz : mesh frequency at the final speed [Hz] (None when the file does not hold it)
+    speed_rpm : drive-shaft speed of the scenario [1/min]
+    steady_start_s : start of the steady-state window [s]
+    t_reached_s : time the run reached [s]
+    shaft_speed_ratios : shaft name → speed / drive-shaft speed [-] (signed)
+    status, message : run status ('ok', 'failed', 'interrupted') and its one-line reason
+    formulation, housing, housing_element, housing_formulation : model choices of the run (None if absent)
+    """
+
+    mesh_frequency_hz: float | None = None
+    speed_rpm: float | None = None
+    steady_start_s: float = 0.0
+    t_reached_s: float | None = None
+    shaft_speed_ratios: dict = field(default_factory=dict)
+    status: str = "ok"
+    message: str = ""
+    formulation: str | None = None
+    housing: str | None = None
+    housing_element: str | None = None
+    housing_formulation: str | None = None
+
+    @classmethod
+    def from_metadata(cls, meta: dict) -> "RunInfo":
+        """Read the contract keys of ``meta``; a missing or non-numeric value stays at its default."""
+        sc = meta.get("scenario") if isinstance(meta.get("scenario"), dict) else {}
+        ratios = meta.get("shaft_speed_ratios")
+        gmf = _number(meta.get("mesh_frequency_hz"))
+        t0 = _number(meta.get("steady_start"))
+        return cls(mesh_frequency_hz=gmf if gmf and gmf > 0 else None,
+                   speed_rpm=_number(sc.get("speed_rpm")),
+                   steady_start_s=t0 if t0 is not None and t0 >= 0 else 0.0,
+                   t_reached_s=_number(meta.get("t_reached")),
+                   shaft_speed_ratios={str(k): float(v) for k, v in ratios.items()} if isinstance(ratios, dict) else {},
+                   status=str(meta.get("status", "ok")), message=str(meta.get("message", "")),
+                   **{k: (str(meta[k]) if meta.get(k) is not None else None)
+                      for k in ("formulation", "housing", "housing_element", "housing_formulation")})
+
+    def shaft_frequency_hz(self, shaft: str) -> float | None:
+        """Rotation frequency of ``shaft`` [Hz] (None without a speed or a ratio for it)."""
+        if self.speed_rpm is None or shaft not in self.shaft_speed_ratios:
+            return None
+        return abs(self.shaft_speed_ratios[shaft]) * self.speed_rpm / 60.0
+
+
 @dataclass
 class Results:
     """Output of :meth:`gearbox_mbs.simulation.Simulation.run`.
@@ -33,7 +88,8 @@ class Results:
         torque on the drive shaft, load torque on the load shaft, about +z), ``centre.<gear>.<L|R>.<x|y|z>``
         [m] (displacement of the half centre from its nominal position; z = axial shuttle), ``contact_fraction.<pair>.<L|R>``
         [-] (share of slices in drive-flank contact), ``housing_acc.<sensor>.<x|y|z>`` [m/s²])
-    metadata : JSON-able dict (parameters, scenario, solver, versions, seed, message, …)
+    metadata : JSON-able dict (parameters, scenario, solver, versions, seed, message, …); its contract keys
+        typed: :attr:`info`
     status : 'ok', 'failed' or 'interrupted' (failed and interrupted runs keep the data up to the time reached)
     stats : {'steps', 'newton_iterations', 'wall_s', …}
     """
@@ -51,6 +107,11 @@ class Results:
     def ok(self) -> bool:
         return self.status == "ok"
 
+    @property
+    def info(self) -> RunInfo:
+        """The metadata's contract keys, typed (:class:`RunInfo`); ``status`` is this object's."""
+        return RunInfo.from_metadata({**self.metadata, "status": self.status})
+
     def __getitem__(self, name: str) -> np.ndarray:
         if name == "time":
             return self.time
@@ -62,7 +123,7 @@ class Results:
     def window(self, t_start: float | None = None, t_end: float | None = None) -> np.ndarray:
         """Boolean mask of ``time`` in [t_start, t_end] [s] (default: the steady-state window)."""
         if t_start is None:
-            t_start = float(self.metadata.get("steady_start", 0.0))
+            t_start = self.info.steady_start_s
         t_end = self.time[-1] if t_end is None else t_end
         return (self.time >= t_start - 1e-12) & (self.time <= t_end + 1e-12)
 

@@ -40,7 +40,7 @@ shaft on the housing, k u + c u̇ [N]), ``centre.<gear>.<L|R>.<x|y>`` [m], ``spe
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -50,9 +50,9 @@ from gearbox_mbs.geometry.involute import (inv, pair_geometry, reference_diamete
 from gearbox_mbs.geometry.iso6336 import iso6336_stiffness
 from gearbox_mbs.geometry.slices import HelixSlices
 from gearbox_mbs.inputs.gears import check_name, GearPair, HerringboneGear
-from gearbox_mbs.io import save_npz_atomic
+from gearbox_mbs.post.results import Results
 
-__all__ = ["LumpedGear", "LumpedMesh", "PowerSplitModel", "Assembled", "LumpedResults", "StaticSolution", "assemble",
+__all__ = ["LumpedGear", "LumpedMesh", "PowerSplitModel", "Assembled", "StaticSolution", "assemble",
            "mesh_phases", "static_solution", "simulate", "natural_frequencies", "HALVES"]
 
 HALVES = ("L", "R")
@@ -587,26 +587,6 @@ def static_solution(model_or_asm) -> StaticSolution:
 
 
 # ---------------------------------------------------------------------------- time integration
-@dataclass
-class LumpedResults:
-    """Time series of a run (channels on one time grid) with metadata, status and statistics."""
-
-    time: np.ndarray
-    channels: dict
-    metadata: dict
-    status: str = "ok"
-    stats: dict = field(default_factory=dict)
-
-    def __getitem__(self, name: str) -> np.ndarray:
-        return self.channels[name]
-
-    def save(self, path):
-        """Write the docs/architecture.md results file (npz, no pickles) atomically."""
-
-        meta = dict(self.metadata, status=self.status, stats=self.stats)
-        return save_npz_atomic(path, {"time": self.time, **self.channels}, meta)
-
-
 def _contact_state(delta, jbn):
     """Contact state of every half mesh from its deflection δ [m] and normal backlash [m]: 1 drive flank,
     −1 back flank, 0 open."""
@@ -623,7 +603,7 @@ def _mesh_force(k, c, delta, ddot, jbn, use_backlash):
 
 
 def simulate(model: PowerSplitModel, t_end: float, steps_per_mesh: int = 64, *, record_from: float = 0.0,
-             q0: np.ndarray | None = None, quiet: bool = True, asm: Assembled | None = None) -> LumpedResults:
+             q0: np.ndarray | None = None, quiet: bool = True, asm: Assembled | None = None) -> Results:
     """Integrate the lumped model with the Newmark average-acceleration rule (fixed step, implicit).
 
     Parameters
@@ -722,14 +702,17 @@ def simulate(model: PowerSplitModel, t_end: float, steps_per_mesh: int = 64, *, 
     if bar is not None:
         bar.update(nsteps - bar.n)      # the last nsteps % 200 steps: the bar ends at its total
         bar.close()
+    status, message = "ok", ""
     if not np.all(np.isfinite(Q)):
-        status = "failed: non-finite state"
+        status, message = "failed", "non-finite state"
     elif nonconv:
-        status = f"warning: contact iteration not converged in {nonconv} steps"
-    else:
-        status = "ok"
+        message = f"warning: contact iteration not converged in {nonconv} steps"
     ch = _channels(asm, T, Q, V, FM, DL)
-    meta = {"model": "gearbox_mbs.reduced.power_split", "input_gear": model.input_gear,
+    w_in = asm.omega[model.input_gear]
+    meta = {"model": "gearbox_mbs.reduced.power_split", "status": status, "message": message,
+            "scenario": {"speed_rpm": model.input_speed_rpm}, "steady_start": record_from,
+            "shaft_speed_ratios": {g: w / w_in for g, w in asm.omega.items()},
+            "input_gear": model.input_gear,
             "input_speed_rpm": model.input_speed_rpm, "mesh_frequency_hz": asm.f_mesh,
             "shaft_frequencies_hz": {g: w / (2 * math.pi) for g, w in asm.omega.items()},
             "dt_s": dt, "steps_per_mesh": steps_per_mesh, "t_end_s": t_end, "record_from_s": record_from,
@@ -739,7 +722,7 @@ def simulate(model: PowerSplitModel, t_end: float, steps_per_mesh: int = 64, *, 
             "k_mean_n_per_m": {f"{p}.{h}": float(asm.k_mean[i]) for i, (p, h) in enumerate(asm.labels)},
             "gravity_m_per_s2": list(model.gravity)}
     stats = {"steps": nsteps, "contact_passes": newton_total, "wall_time_s": _time.perf_counter() - wall0}
-    return LumpedResults(time=T, channels=ch, metadata=meta, status=status, stats=stats)
+    return Results(time=T, channels=ch, metadata=meta, status=status, stats=stats)
 
 
 def _channels(asm: Assembled, T, Q, V, FM, DL) -> dict:

@@ -5,7 +5,7 @@ A runner is ``f(params: dict, seed: int[, workdir=Path][, sweep_dir=Path]) -> di
 - :func:`run_scenario_case` (the default) imports the scenario script named in ``params["scenario"]``, calls its
   entry point with the other parameters as overrides (or, for a ``gearbox(level)`` + ``scenario(level)``
   script, builds the deviations and runs the Exudyn :class:`~gearbox_mbs.simulation.Simulation` itself), and
-  turns the results file (docs/architecture.md contract) into the sweep metrics of :func:`results_metrics`.
+  turns the results file (docs/architecture.md contract) into the sweep metrics of :func:`gearbox_mbs.post.metrics.run_metrics`.
 - :func:`oscillator_case` is a pure-numpy damped single-DOF oscillator under harmonic force, integrated in
   time (RK4); its steady amplitude has a closed form, which makes it the loopback runner of the sweep tests
   and a smoke test of a sweep set-up without Exudyn.
@@ -25,17 +25,16 @@ from gearbox_mbs.errors import check_choice, check_real, ParameterError
 from gearbox_mbs.fem.housing import ELEMENTS
 from gearbox_mbs.inputs.scenario import Scenario
 from gearbox_mbs.io import load_npz
+from gearbox_mbs.post.metrics import run_metrics
+from gearbox_mbs.post.results import Results
 from gearbox_mbs.post.signal import phase_at
 from gearbox_mbs.simulation import FORMULATIONS, HOUSINGS, Simulation
 from gearbox_mbs.workflows import study
 
 #: the scenario entry points the adapter looks for, in this order
 ENTRY_POINTS = ("run_case", "run")
-#: metric names written by :func:`results_metrics` (units in the names)
-SCENARIO_METRICS = ("mesh_frequency_hz", "mesh_force_amp_L_n", "mesh_force_amp_R_n", "housing_acc_amp_ms2",
-                    "dte_pp_m", "bearing_force_max_n")
-
-
+#: keyword options of the ``[metrics]`` table of a sweep file
+METRIC_OPTIONS = ("mesh_frequency_hz", "t_steady_s", "pair", "sensor")
 # ------------------------------------------------------------------------------------------ spectral line
 def amplitude_at(x, t, f_hz: float) -> float:
     """Amplitude of the line at ``f_hz`` in the uniformly sampled signal ``x(t)`` (Hann window, DFT at f).
@@ -128,95 +127,6 @@ def oscillator_case(params: dict, seed: int) -> dict:
 
 
 # ----------------------------------------------------------------------------------- scenario adapter
-def _find_key(meta, names):
-    """First value of any key in ``names`` found in the nested dict/list ``meta`` (breadth first)."""
-    queue = [meta]
-    while queue:
-        d = queue.pop(0)
-        if isinstance(d, dict):
-            for n in names:
-                if n in d and isinstance(d[n], (int, float)) and not isinstance(d[n], bool):
-                    return float(d[n])
-            queue += list(d.values())
-        elif isinstance(d, list):
-            queue += d
-    return None
-
-
-def results_metrics(arrays: dict, metadata: dict, options: dict | None = None) -> dict:
-    """Sweep metrics of one results file (docs/architecture.md channel names) in the steady-state window.
-
-    Parameters
-    ----------
-    arrays : dict
-        ``time`` [s] and the channels (``mesh_force.<pair>.<L|R>`` [N], ``dte.<pair>.<L|R>`` [m],
-        ``bearing_force.<bearing>.<x|y|z>`` [N], ``housing_acc.<sensor>.<x|y|z>`` [m/s²]).
-    metadata : dict
-        Results metadata; searched for ``mesh_frequency_hz`` and the steady-state start
-        (``t_steady_s``, ``steady_state_start_s``, ``steady_start`` (as in ``Scenario.describe()``),
-        ``steady_window_start``, ``t_ramp_s``, ``t_ramp``), searched breadth first through nested dicts.
-    options : dict, optional
-        ``mesh_frequency_hz`` [Hz], ``t_steady_s`` [s], ``pair``, ``sensor`` — override the defaults
-        (metadata values; the second half of the record; the first pair in sorted order; all sensors).
-
-    Returns
-    -------
-    dict
-        ``mesh_frequency_hz`` [Hz]; ``mesh_force_amp_L_n``, ``mesh_force_amp_R_n`` — amplitude of each half's
-        normal mesh force at the mesh frequency [N]; ``housing_acc_amp_ms2`` — largest over the sensors of
-        the vector amplitude sqrt(Ax² + Ay² + Az²) at the mesh frequency [m/s²]; ``dte_pp_m`` — largest
-        peak-to-peak DTE over the halves [m]; ``bearing_force_max_n`` — largest magnitude |F| of any bearing
-        force in the window [N]. A metric whose channels the file lacks (housing accelerations of a rigid
-        housing) is None: null in the case record, empty in the summary table.
-    """
-    opt = dict(options or {})
-    unknown = set(opt) - {"mesh_frequency_hz", "t_steady_s", "pair", "sensor"}
-    if unknown:
-        raise ValueError(f"metrics options {sorted(unknown)} unknown; valid: mesh_frequency_hz, t_steady_s, "
-                         "pair, sensor")
-    if "time" not in arrays:
-        raise ValueError("results have no 'time' array")
-    t = np.asarray(arrays["time"], float)
-    f_m = opt.get("mesh_frequency_hz", _find_key(metadata, ("mesh_frequency_hz", "f_mesh_hz", "gmf_hz",
-                                                             "mesh_frequency")))
-    if f_m is None:
-        raise ValueError("mesh frequency unknown: not in the results metadata; set [metrics] mesh_frequency_hz")
-    f_m = check_real("mesh_frequency_hz", f_m, 0.0, lo_open=True, unit="Hz")
-    t0 = opt.get("t_steady_s", _find_key(metadata, ("t_steady_s", "steady_state_start_s", "steady_start",
-                                                    "steady_window_start", "t_ramp_s", "t_ramp")))
-    t0 = 0.5 * (t[0] + t[-1]) if t0 is None else check_real("t_steady_s", t0, unit="s")
-    win = t >= t0
-    if win.sum() < 8 or (t[win][-1] - t[win][0]) * f_m < 4:
-        raise ValueError(f"steady-state window from t = {t0:g} s holds fewer than 4 mesh periods")
-    tw = t[win]
-
-    def ch(name):
-        return np.asarray(arrays[name], float)[win]
-
-    pairs = sorted({k.split(".")[1] for k in arrays if k.startswith("mesh_force.") and k.count(".") >= 2})
-    pair = opt.get("pair", pairs[0] if pairs else None)
-    out = {"mesh_frequency_hz": f_m}
-    for half in "LR":
-        k = f"mesh_force.{pair}.{half}"
-        out[f"mesh_force_amp_{half}_n"] = amplitude_at(ch(k), tw, f_m) if k in arrays else None
-    acc = {}
-    for k in arrays:
-        if k.startswith("housing_acc."):
-            sensor = k[len("housing_acc."):].rsplit(".", 1)[0]
-            if opt.get("sensor") in (None, sensor):
-                acc[sensor] = acc.get(sensor, 0.0) + amplitude_at(ch(k), tw, f_m) ** 2
-    out["housing_acc_amp_ms2"] = math.sqrt(max(acc.values())) if acc else None
-    dte = [float(np.ptp(ch(k))) for k in arrays if k.startswith(f"dte.{pair}.")]
-    out["dte_pp_m"] = max(dte) if dte else None
-    mags = {}
-    for k in arrays:
-        if k.startswith("bearing_force."):
-            b = k.rsplit(".", 1)[0]
-            mags[b] = mags.get(b, 0.0) + ch(k) ** 2
-    out["bearing_force_max_n"] = float(max(np.sqrt(v).max() for v in mags.values())) if mags else None
-    return out
-
-
 def _resolve_scenario(scenario: str, sweep_dir: Path | None) -> Path:
     if not is_path(scenario) and scenario in scenario_names():
         return SCENARIO_DIR / f"{scenario}.py"
@@ -346,13 +256,13 @@ def _run_standard(mod, p: dict, seed: int, out_path: Path):
 
 
 def run_scenario_case(params: dict, seed: int, workdir: Path | None = None, sweep_dir: Path | None = None) -> dict:
-    """Run one scenario case and return its :func:`results_metrics` (the default gearbox sweep runner).
+    """Run one scenario case and return its :func:`gearbox_mbs.post.metrics.run_metrics` (the default gearbox sweep runner).
 
     Parameters
     ----------
     params : dict
         ``scenario`` (a bundled scenario name, or a script path resolved beside the sweep file, then upwards, then in the current
-        directory), optional ``metrics`` (options of :func:`results_metrics`), everything else passed to the
+        directory), optional ``metrics`` (keyword options of :func:`gearbox_mbs.post.metrics.run_metrics`: ``mesh_frequency_hz``, ``t_steady_s``, ``pair``, ``sensor``), everything else passed to the
         scenario as overrides (e.g. ``tilt_deg``, ``eccentricity_m``, ``crowning_m``, ``housing``).
     seed : int
         Seed handed to the scenario (``seed=``) when its entry point accepts one [-].
@@ -398,7 +308,13 @@ def run_scenario_case(params: dict, seed: int, workdir: Path | None = None, swee
     status = meta.get("status", "ok") if isinstance(meta, dict) else "ok"
     if isinstance(status, str) and status.lower() not in ("ok", "success", "finished", "done"):
         raise RuntimeError(f"scenario run ended with status {status!r}")
-    return results_metrics(arrays, meta, options)
+    unknown = set(options) - set(METRIC_OPTIONS)
+    if unknown:
+        raise ParameterError("metrics", sorted(unknown), f"unknown options; valid: {', '.join(METRIC_OPTIONS)}")
+    if "time" not in arrays:
+        raise ValueError("results have no 'time' array")
+    t = np.asarray(arrays.pop("time"), float)
+    return run_metrics(Results(time=t, channels=arrays, metadata=dict(meta or {})), **options)
 
 
 def _precheck_scenario(params: dict, sweep_dir: Path | None) -> None:

@@ -23,7 +23,8 @@ import math
 import numpy as np
 
 from gearbox_mbs.geometry.involute import pair_geometry, static_forces
-from gearbox_mbs.reduced.power_split import HALVES, LumpedResults, PowerSplitModel, natural_frequencies, simulate
+from gearbox_mbs.post.results import Results
+from gearbox_mbs.reduced.power_split import HALVES, PowerSplitModel, natural_frequencies, simulate
 from gearbox_mbs.post.signal import amplitude_spectrum, find_peaks, label_peaks
 from gearbox_mbs.catalog.gearboxes import seed001_power_split as seed
 
@@ -48,11 +49,11 @@ def static_normal_force(model: PowerSplitModel) -> dict[str, float]:
     return {m.name: static_forces(pair_geometry(m.pair), tq[m.name], n_halves=2)["F_n"] for m in model.meshes}
 
 
-def _fs(res: LumpedResults) -> float:
+def _fs(res: Results) -> float:
     return 1.0 / float(res.time[1] - res.time[0])
 
 
-def _shaft_lines(res: LumpedResults) -> dict[str, float]:
+def _shaft_lines(res: Results) -> dict[str, float]:
     """Shaft-line labels of the spectra → frequency [Hz]: f3 (G3), f1 (G1), f2 (G2)."""
     sh = res.metadata["shaft_frequencies_hz"]
     return {"f3": sh["G3"], "f1": sh["G1"], "f2": sh["G2"]}
@@ -132,7 +133,7 @@ def response_tables(channel, fs_hz: float, f_mesh: float, shafts: dict[str, floa
     return out
 
 
-def metrics(res: LumpedResults, model: PowerSplitModel) -> dict:
+def metrics(res: Results, model: PowerSplitModel) -> dict:
     """The seed's tables from one run (the recorded window should be the steady state).
 
     Definitions (as the seed uses them, read from its numbers): fluctuation amplitude = peak − mean;
@@ -159,7 +160,7 @@ def metrics(res: LumpedResults, model: PowerSplitModel) -> dict:
 
 
 def run_case(model: PowerSplitModel, *, t_settle: float = 0.02, n_mesh_cycles: int = 64, steps_per_mesh: int = 64,
-             quiet: bool = True) -> LumpedResults:
+             quiet: bool = True) -> Results:
     """Simulate from the static solution and record ``n_mesh_cycles`` after ``t_settle`` [s]."""
     fm = model.mesh_frequency_hz()
     t_end = t_settle + n_mesh_cycles / fm
@@ -210,7 +211,7 @@ def format_tables(m: dict) -> str:
 
 
 # ----------------------------------------------------------------------------------------------- figures
-def figure_dte(res: LumpedResults, n_cycles: int = 4):
+def figure_dte(res: Results, n_cycles: int = 4):
     """DTE of every pair and half over a few mesh cycles → Figure."""
     import matplotlib.pyplot as plt
 
@@ -243,7 +244,7 @@ def figure_orbits(res, sel=slice(None)):
     return fig
 
 
-def figure_spectrum(res: LumpedResults, channel: str = "mesh_force.G3-G4.R", fmax_hz: float = 3500.0):
+def figure_spectrum(res: Results, channel: str = "mesh_force.G3-G4.R", fmax_hz: float = 3500.0):
     """Amplitude spectrum of one channel with the mesh line and shaft sidebands labelled → Figure."""
     from gearbox_mbs.post.signal import spectrum_figure
 

@@ -19,7 +19,10 @@ import numpy as np
 import pytest
 
 from gearbox_mbs.workflows import sweep as sw
-from gearbox_mbs.workflows.sweep_runners import amplitude_at, oscillator_case, results_metrics
+from gearbox_mbs.errors import ParameterError
+from gearbox_mbs.post.metrics import run_metrics
+from gearbox_mbs.post.results import Results
+from gearbox_mbs.workflows.sweep_runners import amplitude_at, oscillator_case
 from helpers import FAULTY, REPO, TESTS_DIR, interrupt_after, small_sweep, synthetic_results
 
 ROOT = REPO   # the checkout (models/, docs/)
@@ -138,18 +141,18 @@ def test_oscillator_runner_matches_closed_form():
     assert m["amplitude_analytic_m"] == pytest.approx(1.0 / k / math.sqrt((1 - 1.69) ** 2 + (0.26) ** 2))
 
 
-def test_results_metrics_of_contract_channels(tmp_path):
-    from gearbox_mbs.io import load_npz
+def test_run_metrics_of_contract_channels(tmp_path):
     synthetic_results(tmp_path / "r.npz", 250.0, 3000.0, 2000.0, (3.0, 4.0, 12.0), 4e-6, 5e4)
-    m = results_metrics(*load_npz(tmp_path / "r.npz"))
-    # lines of exactly known amplitude over 200 whole mesh periods (window from t_ramp_s = 0.2 s): 0.1 %
+    m = run_metrics(Results.load(tmp_path / "r.npz"))
+    # lines of exactly known amplitude (independent: written by the helper) in a window of 199.6 mesh periods,
+    # with a 2×GMF line beside the GMF one: fitted together, each within 0.1 %
     assert m["mesh_force_amp_L_n"] == pytest.approx(3000.0, rel=1e-3)
     assert m["mesh_force_amp_R_n"] == pytest.approx(2000.0, rel=1e-3)
     assert m["housing_acc_amp_ms2"] == pytest.approx(13.0, rel=1e-3)  # |(3, 4, 12)|, the louder sensor
     assert m["dte_pp_m"] == pytest.approx(4e-6, rel=1e-4)  # sampled cosine: p-p within 1e-4 of 2·amplitude
     assert m["bearing_force_max_n"] == pytest.approx(5e4, rel=1e-12)  # |(0.6, 0.8, 0)| · 5e4
-    with pytest.raises(ValueError, match="mesh frequency"):
-        results_metrics({"time": np.arange(10.0)}, {})
+    with pytest.raises(ParameterError, match="mesh_frequency_hz"):
+        run_metrics(Results(time=np.arange(10.0), channels={}))
 
 
 @pytest.mark.slow      # ≈ 3 s under load: outside the default suite's budget, run in CI's selection
