@@ -16,7 +16,7 @@ Everything here works on a uniformly sampled 1-D signal ``x`` [unit of the signa
   (no leakage between them), with noise floor, SNR and standard errors;
 - :func:`estimate_speed` — the running speed of a record from its gear lines near a nominal speed;
 - :func:`order_axis`, :func:`waterfall`, :func:`order_track` — orders and run-up (STFT) analysis;
-- :func:`speed_from_tacho`, :func:`angular_resample`, :func:`order_spectrum`,
+- :func:`speed_from_tacho`, :func:`estimate_speed_profile` (run-up without a tacho), :func:`angular_resample`, :func:`order_spectrum`,
   :func:`time_synchronous_average`, :func:`condition_indicators` (FM0, FM4, NA4, M6A, M8A, SER),
   :func:`envelope_spectrum` — the order domain.
 """
@@ -43,7 +43,7 @@ __all__ = [
     "gear_lines", "noise_floor", "significant_peaks", "FLOOR_MARGIN_DB",
     "label_frequency", "label_peaks", "phase_at", "cross_phase", "LineFit", "LINE_FIT_WINDOWS", "fit_lines",
     "fit_gear_lines", "SpeedEstimate", "estimate_speed", "line_component", "order_axis", "waterfall", "order_track",
-    "speed_from_tacho", "angular_resample", "order_spectrum", "time_synchronous_average", "ConditionIndicators",
+    "speed_from_tacho", "SpeedProfile", "estimate_speed_profile", "angular_resample", "order_spectrum", "time_synchronous_average", "ConditionIndicators",
     "condition_indicators", "normalised_moment", "envelope_spectrum", "annotate_lines", "spectrum_figure",
 ]
 
@@ -1428,6 +1428,182 @@ def speed_from_tacho(tacho, fs_hz: float, *, pulses_per_rev: int = 1, level: flo
     mid = 0.5 * (tp[1:] + tp[:-1])
     f = 1.0 / (ppr * np.diff(tp))
     return np.interp(np.arange(x.size) / fs, mid, f)
+
+
+@dataclass(frozen=True, eq=False)
+class SpeedProfile:
+    """Speed of a shaft through a record, estimated from one of its order lines (:func:`estimate_speed_profile`).
+
+    Attributes
+    ----------
+    speed_hz : ndarray [Hz]
+        Shaft rotation frequency at every sample (input of :func:`angular_resample`).
+    angle_rev : ndarray [rev]
+        Shaft angle at every sample, 0 at the first one.
+    order : float [-]
+        The order line tracked (e.g. the teeth for 1×GMF).
+    ridge_time_s, ridge_speed_hz : ndarray [s], [Hz]
+        First stage: slice centres and the speed read off the line's ridge in the short-time spectra.
+    line_snr_db : float [dB]
+        Median over the slices of the ridge amplitude over the local noise of its slice.
+    correction_rev : float [rev]
+        Largest angle change of the last refinement (convergence: ≪ 1/order).
+    notes : tuple of str
+    """
+
+    speed_hz: np.ndarray
+    angle_rev: np.ndarray
+    order: float
+    ridge_time_s: np.ndarray
+    ridge_speed_hz: np.ndarray
+    line_snr_db: float
+    correction_rev: float
+    notes: tuple = ()
+
+
+def _ridge(amp: np.ndarray, lo: int, hi: int, max_jump: int) -> np.ndarray:
+    """Bin per slice (rows of ``amp``) of the path through bins lo…hi that maximises Σ log amplitude with at
+    most ``max_jump`` bins between neighbouring slices (dynamic programming)."""
+    la = np.log(np.maximum(amp[:, lo:hi + 1], 1e-300))
+    n_s, n_b = la.shape
+    score = la[0].copy()
+    back = np.zeros((n_s, n_b), dtype=int)
+    for i in range(1, n_s):
+        # best predecessor within ±max_jump: a sliding maximum
+        pad = np.concatenate([np.full(max_jump, -np.inf), score, np.full(max_jump, -np.inf)])
+        win = np.lib.stride_tricks.sliding_window_view(pad, 2 * max_jump + 1)
+        j = np.argmax(win, axis=1)
+        back[i] = np.arange(n_b) + j - max_jump
+        score = win[np.arange(n_b), j] + la[i]
+    path = np.empty(n_s, dtype=int)
+    path[-1] = int(np.argmax(score))
+    for i in range(n_s - 1, 0, -1):
+        path[i - 1] = back[i, path[i]]
+    return path + lo
+
+
+def _lowpass(z: np.ndarray, fs: float, sigma_hz: float) -> np.ndarray:
+    """Gaussian low-pass (transfer exp(−f²/2σ²)) of a slowly turning phasor ``z`` (complex), its ends continued
+    over 5 kernel widths by point reflection of the phase (ψ(−t) = 2ψ(0) − ψ(t), the magnitude mirrored), so
+    that a linear phase trend — a speed error — runs on through the ends and is corrected there too; ψ(0) is
+    read from a first pass with plain mirroring."""
+    m = min(z.size - 1, int(np.ceil(5.0 * fs / (2 * np.pi * sigma_hz))))
+    n = scipy.fft.next_fast_len(z.size + 2 * m)
+    h = np.exp(-0.5 * (scipy.fft.fftfreq(n, 1.0 / fs) / sigma_hz) ** 2)
+
+    def filtered(left, right):
+        return scipy.fft.ifft(scipy.fft.fft(np.concatenate([left, z, right]), n) * h)[m:m + z.size]
+    first = filtered(z[m:0:-1], z[-2:-m - 2:-1])
+    u0, u1 = (first[i] / abs(first[i]) if abs(first[i]) > 0 else 1.0 for i in (0, -1))
+    return filtered(np.conj(z[m:0:-1]) * u0 ** 2, np.conj(z[-2:-m - 2:-1]) * u1 ** 2)
+
+
+def estimate_speed_profile(x, fs_hz: float, order: float, speed_range_hz: tuple[float, float], *,
+                           segment_s: float | None = None, separation_orders: float = 0.5, iterations: int = 3,
+                           t0_s: float = 0.0) -> SpeedProfile:
+    """The speed profile of a run-up/run-down without a tacho, from one order line of the signal itself.
+
+    1. short-time spectra (Hann, 7/8 overlap): the line of order ``order`` is followed through the slices as
+       the ridge of largest summed log amplitude within order × ``speed_range_hz``, refined between bins
+       (Gaussian interpolation) → a first speed profile, interpolated to every sample;
+    2. phase demodulation (as Bonnardot, Badaoui, Randall, Danière & Guillet, MSSP 19 (2005) 766–785): the
+       signal is shifted by exp(−2πi·order·θ(t)) with the current angle θ, low-passed (Gaussian, σ = 1/5 of
+       the distance ``separation_orders`` × the lowest speed to the nearest other line), and the phase left is
+       the angle error × 2π·order; θ is corrected and the step repeated ``iterations`` times. The speed is
+       dθ/dt.
+
+    Parameters
+    ----------
+    x : array [unit]
+    fs_hz : float [Hz]
+    order : float [-]
+        Order of the line tracked (of the shaft whose speed is wanted), e.g. the teeth for 1×GMF.
+    speed_range_hz : (float, float) [Hz]
+        The shaft's lowest and highest speed during the record (bounds of the ridge search).
+    segment_s : float [s], optional
+        Slice length of step 1; default √(T / (order·Δspeed)) (the line moves ≈ one bin per slice in a steady
+        ramp over the record T), at least 3 revolutions at the lowest speed, at most T/4.
+    separation_orders : float [-]
+        Distance of the nearest other line from the tracked order (1 for shaft sidebands; the mate's shaft
+        order if lower).
+    iterations : int
+        Phase-demodulation steps.
+    t0_s : float [s]
+        Time of the first sample (for ``ridge_time_s``).
+    """
+    x = _as_signal(x)
+    fs = check_real("fs_hz", fs_hz, 0.0, lo_open=True, unit="Hz")
+    o = check_real("order", order, 0.0, lo_open=True)
+    try:
+        lo, hi = (float(v) for v in speed_range_hz)
+    except (TypeError, ValueError):
+        raise ParameterError("speed_range_hz", speed_range_hz, "must be two speeds (lowest, highest) [Hz]") from None
+    lo = check_real("speed_range_hz[0]", lo, 0.0, lo_open=True, unit="Hz")
+    hi = check_real("speed_range_hz[1]", hi, lo, 0.5 * fs / o, hi_open=True, unit="Hz (the line below Nyquist)")
+    sep = check_real("separation_orders", separation_orders, 0.0, lo_open=True)
+    n_it = check_int("iterations", iterations, 1, 50)
+    T = x.size / fs
+    if segment_s is None:
+        seg = math.sqrt(T / (o * max(hi - lo, 1e-3 * hi)))
+        seg = min(max(seg, 3.0 / lo), T / 4)
+    else:
+        seg = check_real("segment_s", segment_s, 8 / fs, T / 2, unit="s")
+    wf = waterfall(x, fs, segment_s=seg, overlap=0.875)
+    df = wf.df_hz
+    k_lo = max(1, int(np.floor(o * lo / df)) - 1)
+    k_hi = min(wf.frequency_hz.size - 2, int(np.ceil(o * hi / df)) + 1)
+    if k_hi - k_lo < 2:
+        k_lo, k_hi = max(1, k_lo - 1), min(wf.frequency_hz.size - 2, k_hi + 1)
+    hop_s = wf.time_s[1] - wf.time_s[0] if wf.time_s.size > 1 else T
+    # the steepest sweep allowed: the whole range in a tenth of the record, 3 bins at least
+    jump = max(3, int(np.ceil(o * (hi - lo) / df * hop_s / (0.1 * T))))
+    path = _ridge(wf.amplitude, k_lo, k_hi, jump)
+    rows = np.arange(path.size)
+    la = np.log(np.maximum(wf.amplitude[rows[:, None], path[:, None] + np.array([-1, 0, 1])], 1e-300))
+    den = la[:, 0] - 2 * la[:, 1] + la[:, 2]
+    d = np.where(den < 0, 0.5 * (la[:, 0] - la[:, 2]) / np.where(den < 0, den, -1.0), 0.0)
+    ridge_hz = (path + np.clip(d, -0.5, 0.5)) * df / o
+    noise = np.array([noise_floor(Spectrum(wf.frequency_hz, a, a, "hann", fs, wf._w.size, None, wf._w), kk * df, 60)
+                      for a, kk in zip(wf.amplitude, path)])
+    snr = float(np.median(20 * np.log10(wf.amplitude[rows, path] / noise)))
+    notes = []
+    if snr < FLOOR_MARGIN_DB:
+        notes.append(f"the order-{o:g} line stands only {snr:.3g} dB above the noise of the short-time spectra "
+                     f"(median over the slices): the speed profile is unreliable; track a stronger order")
+    t = np.arange(x.size) / fs
+    tc = wf.time_s
+    sigma = 0.2 * sep * lo                  # [Hz] low-pass of the demodulation
+    # the ridge smoothed to the band the demodulation corrects (local linear regression with a Gaussian kernel of
+    # 1/(2πσ): no bias at the ends for a steady ramp), then interpolated; beyond the first/last slice centre the
+    # end slopes run on
+    if tc.size > 1:
+        tau = 1.0 / (2 * np.pi * sigma)
+        w = np.exp(-0.5 * ((tc[:, None] - tc[None, :]) / tau) ** 2)
+        sw, st, sf = w.sum(1), w @ tc, w @ ridge_hz
+        stt, stf = w @ tc ** 2, w @ (tc * ridge_hz)
+        slope = (sw * stf - st * sf) / np.where(sw * stt - st ** 2 > 0, sw * stt - st ** 2, np.inf)
+        smooth = (sf - slope * st) / sw + slope * tc
+        f_hat = np.interp(t, tc, smooth)
+        f_hat[t < tc[0]] = smooth[0] + slope[0] * (t[t < tc[0]] - tc[0])
+        f_hat[t > tc[-1]] = smooth[-1] + slope[-1] * (t[t > tc[-1]] - tc[-1])
+    else:
+        f_hat = np.full(x.size, ridge_hz[0])
+    if np.min(f_hat) <= 0:
+        f_hat = np.maximum(f_hat, 0.5 * lo)
+    theta = np.concatenate([[0.0], np.cumsum(0.5 * (f_hat[1:] + f_hat[:-1]) / fs)])
+    corr = math.inf
+    for _ in range(n_it):
+        z = _lowpass(x * np.exp(-2j * np.pi * o * theta), fs, sigma)
+        dpsi = np.unwrap(np.angle(z))
+        dpsi -= dpsi[0]
+        step = dpsi / (2 * np.pi * o)
+        theta = theta + step
+        corr = float(np.max(np.abs(step - step.mean())))
+    speed = np.gradient(theta, 1.0 / fs)
+    if np.min(speed) <= 0:
+        notes.append("the estimated speed is not positive everywhere: check speed_range_hz and the order tracked")
+        speed = np.maximum(speed, 1e-6 * hi)
+    return SpeedProfile(speed, theta - theta[0], o, t0_s + tc, ridge_hz, snr, corr, tuple(notes))
 
 
 def angular_resample(x, fs_hz: float, speed_hz, *, samples_per_rev: int | None = None,

@@ -51,6 +51,31 @@ def test_speed_from_a_tacho_pulse_train():
         sig.speed_from_tacho(np.zeros(1000), FS)
 
 
+def test_speed_profile_of_a_run_up_without_tacho_from_its_mesh_line():
+    # run-up 8 → 12 Hz in 6 s (linear: the reference speed f(t) = 8 + 2t/3 Hz is analytic, independent), with the
+    # mesh order 25, 2×mesh, sidebands 24/26, the shaft order, a line of another shaft at order 25·25/32 and noise
+    # σ = 0.02: the 25th-order ridge of the short-time spectra, then phase demodulation, gives the speed at every
+    # sample within 0.05 % (the acceptance band; the method reaches ≈ 2e-5 here, the ends included), and the
+    # order spectrum resampled on it reads every order within 0.5 % (noise floor on the 0.1 line ≈ 0.15 %)
+    t, f, th = run_up()
+    lines = {Z: 1.0, 2 * Z: 0.3, Z - 1: 0.1, Z + 1: 0.08, 1: 0.2, Z * 25 / 32: 0.1}
+    x = sum(a * np.cos(2 * np.pi * o * th + 0.1 * o) for o, a in lines.items()) \
+        + np.random.default_rng(2).normal(0.0, 0.02, t.size)
+    sp = sig.estimate_speed_profile(x, FS, Z, (7.0, 13.0), separation_orders=25 / 32)
+    assert not sp.notes and sp.line_snr_db > 30
+    assert np.max(np.abs(sp.speed_hz / f - 1)) < 5e-4
+    assert np.max(np.abs(sp.ridge_speed_hz / np.interp(sp.ridge_time_s, t, f) - 1)) < 1e-3     # first stage
+    _, xa, spr = sig.angular_resample(x, FS, sp.speed_hz)
+    spec = sig.order_spectrum(xa, spr)
+    for order in (Z, 2 * Z, Z - 1, Z + 1, 1):
+        assert spec.amplitude_at(order, search_bins=0).amplitude == pytest.approx(lines[order], rel=5e-3)
+    # a record without the line: said so, not hidden
+    noise = np.random.default_rng(3).normal(0.0, 1.0, t.size)
+    assert "unreliable" in sig.estimate_speed_profile(noise, FS, Z, (7.0, 13.0)).notes[0]
+    with pytest.raises(ParameterError, match="speed_range_hz"):
+        sig.estimate_speed_profile(x, FS, Z, (7.0, 500.0))
+
+
 def test_time_synchronous_average_keeps_the_shaft_synchronous_part():
     # the pinion's signal (orders 25, 50 and a local tooth fault: a short pulse once per revolution) plus the
     # mate's mesh sidebands at non-integer pinion orders (32-tooth gear: orders k·25/32) and noise: the TSA over
