@@ -23,7 +23,7 @@ import numpy as np
 
 from gearbox_mbs.cache import folder, load_verified, USER_CACHE
 from gearbox_mbs.errors import check_int
-from gearbox_mbs.fem.craig_bampton import reduce_housing, ReducedHousing
+from gearbox_mbs.fem.craig_bampton import eigsh_spd, reduce_housing, ReducedHousing
 from gearbox_mbs.fem.housing_geometry import build, HousingGeometry, LEVEL_SIZE_M, MESH_DIR, sha256
 from gearbox_mbs.fem.mesh import (BASE_NAME, load_mesh, MeshError, SEAT_NAMES, surface_node_weights, TetMesh,
                                   to_quadratic_mesh)
@@ -168,8 +168,12 @@ def rbe2_transformation(mesh: TetMesh, clamped: str | None = BASE_NAME, rigid_se
 
 def full_fe_frequencies(mesh: TetMesh, n: int = 10, material: Material = SEED002_STEEL,
                         clamped: str | None = BASE_NAME, rigid_sets=SEAT_NAMES, matrices=None,
-                        centres: dict | None = None) -> np.ndarray:
+                        centres: dict | None = None, solver: str = "auto") -> np.ndarray:
     """Lowest ``n`` eigenfrequencies [Hz] of the full FE model (sparse shift-invert Lanczos).
+
+    The shift-invert operator is factorised by the fastest installed sparse solver
+    (:func:`gearbox_mbs.fem.craig_bampton.eigsh_spd`: PARDISO, CHOLMOD, else SciPy's SuperLU with a symmetric
+    ordering), as in the Craig–Bampton reduction.
 
     Parameters
     ----------
@@ -179,22 +183,27 @@ def full_fe_frequencies(mesh: TetMesh, n: int = 10, material: Material = SEED002
     clamped : node set whose nodes are fixed (``None``: free housing, 6 near-zero rigid-body modes first)
     rigid_sets : node sets made rigid (RBE2, massless master) as in the reduced model; ``()`` for none
     matrices : optional precomputed (K [N/m], M [kg])
+    centres : name → RBE2 reference point [m] (default: area-weighted centre of the set)
+    solver : ``"auto"`` or one of :data:`gearbox_mbs.fem.craig_bampton.SOLVERS`
     """
-    from scipy.sparse.linalg import eigsh
-
     K, M = matrices if matrices is not None else stiffness_mass(mesh.points, mesh.tets, material)
     if clamped is not None or len(rigid_sets):
         T, _ = rbe2_transformation(mesh, clamped, tuple(rigid_sets), centres)
         K, M = (T.T @ K @ T), (T.T @ M @ T)
     sigma = 0.0 if clamped is not None else -(2 * np.pi * 10.0) ** 2  # free: shift below the rigid modes
-    lam = eigsh(K.tocsc(), k=n, M=M.tocsc(), sigma=sigma, which="LM", return_eigenvectors=False)
+    lam = eigsh_spd(K.tocsr(), M.tocsr(), n, sigma=sigma, solver=solver, return_eigenvectors=False)
     return np.sqrt(np.clip(np.sort(lam), 0, None)) / (2 * np.pi)
+
+
+#: format version in the key of cached full-FE frequencies (3: the eigensolver's factorisation became
+#: :func:`~gearbox_mbs.fem.craig_bampton.eigsh_spd`'s; frequencies equal to round-off, ≈ 1e-12 relative)
+FE_CACHE_VERSION = 3
 
 
 def _fe_cache_path(cache_dir, mesh_hash, material, n, clamped, rigid) -> Path:
     key = json.dumps({"mesh": mesh_hash, "mat": [material.youngs_modulus, material.poisson_ratio,
                                                  material.density], "n": n, "clamped": clamped,
-                      "rigid": list(rigid), "v": 2}, sort_keys=True)
+                      "rigid": list(rigid), "v": FE_CACHE_VERSION}, sort_keys=True)
     return folder(cache_dir, "housing") / f"fe_{hashlib.sha256(key.encode()).hexdigest()[:20]}.npz"
 
 

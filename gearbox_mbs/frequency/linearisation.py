@@ -32,6 +32,11 @@ the static states, *averaged over the grid of one excitation period* (not taken 
 K̄_m = ⟨−∂Q/∂w⟩, C̄_m = ⟨−∂Q/∂ẇ⟩. The damping of the laws enters at ẇ = 0 through the gap rates at the
 nominal speed (zero for perfect gears): the forces and Jacobians are affine in the speed, Q = Q_k + s ΔQ,
 K̄_m(Ω) = K̄_k + s ΔK̄ with the increments taken at Ω₀ (:meth:`LoadedState.matrices`).
+
+**Meshes of law 'linear'** (:class:`~gearbox_mbs.contact.mesh_force.LinearSpurMesh`, bilateral springs: the ROSS
+reference rotor) have no contact state: with no torque the static state is w = 0 (no mesh load), their mean
+stiffness k̄ b bᵀ and damping c̄ b bᵀ are already in the model's K and D, and K̄_m, C̄_m hold only the grid means
+of the variation (k(θ) − k̄) b bᵀ, (c(θ) − c̄) b bᵀ (zero for a constant stiffness) (:func:`unloaded_state`).
 """
 
 from __future__ import annotations
@@ -46,7 +51,7 @@ import numpy as np
 import scipy.sparse as sps
 import scipy.sparse.linalg as spla
 
-from gearbox_mbs.contact.mesh_force import SlicedHalfMesh
+from gearbox_mbs.contact.mesh_force import LinearSpurMesh, SlicedHalfMesh
 from gearbox_mbs.errors import check_int, ParameterError
 from gearbox_mbs.fem.shaft_fe import NODE_DOF
 from gearbox_mbs.mbs.builder import shaft_ratios
@@ -94,7 +99,7 @@ def _gaps_repeat(model, period_rev: Fraction, n_samples: int = 12) -> bool:
     span = 3.7 * float(min(mesh_periods(model.train).values())) * 2 * math.pi / om     # a few mesh cycles
     for hm in model.half_meshes:
         law = hm.law
-        if law.gap is None:
+        if getattr(law, "gap", None) is None:      # linear meshes: no gap (their stiffness repeats per mesh cycle)
             continue
         for i in range(n_samples):
             t = (i + 0.37) / n_samples * span
@@ -140,7 +145,8 @@ class HalfMeshState:
     force_k : (N,) static mesh force Σ F_j [N]; force_d : (N,) its damping increment at Ω₀ [N]
     grad_k, grad_d : (N, 12) ∂F/∂w of the undamped law and its damping increment at Ω₀ [N/m, N/rad]
     grad_t : (N, 12) ∂F/∂ẇ [N·s/m]
-    k_mean, k_mean_d, c_mean : (12, 12) this half's share of K̄_k, ΔK̄ (at Ω₀) and C̄_m
+    k_mean, k_mean_d, c_mean : (12, 12) this half's share of K̄_k, ΔK̄ (at Ω₀) and C̄_m (a law 'linear': beyond
+        its constant part k̄ b bᵀ, c̄ b bᵀ, which the model's K and D hold)
     slice_force : (N, S) static slice forces [N]; slice_stiffness : (N, S) [N/m]
     B : (S, 12) slice rows δ_j = B_j·w − g_j [-]; damping_coef : c_j / k_j [s]
     """
@@ -278,6 +284,16 @@ def loaded_state(model, points_per_cycle: int | None = None, max_iter: int = 60)
         raise ParameterError("model.reduction", "Craig–Bampton", "must be None: assemble with cutoff_hz=None")
     if model.scenario.speed_ramp_s:
         raise ParameterError("scenario.speed_ramp_s", model.scenario.speed_ramp_s, "must be 0 (a constant speed)")
+    laws = [type(hm.law) for hm in model.half_meshes]
+    if not laws:
+        raise ParameterError("train.meshes", "()", "must hold at least one mesh (the static path follows its cycle)")
+    if all(t is LinearSpurMesh for t in laws):
+        return unloaded_state(model, points_per_cycle)
+    for hm in model.half_meshes:
+        if not isinstance(hm.law, SlicedHalfMesh):
+            raise ParameterError(f"mesh {hm.pair!r} law", type(hm.law).__name__,
+                                 "must be the sliced mesh law ('sliced') for the loaded static state, or every "
+                                 "mesh of the train of law 'linear' (unloaded state)")
     sc = model.scenario
     om0 = sc.omega
     period = excitation_period(model)
@@ -286,10 +302,6 @@ def loaded_state(model, points_per_cycle: int | None = None, max_iter: int = 60)
         points_per_cycle = POINTS_PER_CYCLE if cycles <= 4 else LONG_PERIOD_PER_CYCLE
     ppc = check_int("points_per_cycle", points_per_cycle, 8, 8192)
 
-    for hm in model.half_meshes:
-        if not isinstance(hm.law, SlicedHalfMesh):
-            raise ParameterError(f"mesh {hm.pair!r} law", type(hm.law).__name__,
-                                 "must be the sliced mesh law ('sliced') for the loaded static state")
     N = int(round(ppc * cycles))
     if N > MAX_GRID:
         raise ParameterError("points_per_cycle", ppc, f"gives {N} static solves over the excitation period of "
@@ -432,6 +444,66 @@ def loaded_state(model, points_per_cycle: int | None = None, max_iter: int = 60)
     return LoadedState(model=model, omega0=om0, period_rev=period, theta=theta, mesh_coords=mcoords, w_f=w_f, H=H,
                        g=G, w_m=W, q_k=Qk, q_d=Qd, k_mesh=jac_mean[0], k_mesh_d=jac_mean[1], c_mesh=jac_mean[2],
                        halves=states, newton_iterations=iters, jacobians=jac_grid if keep_grid else None)
+
+
+def unloaded_state(model, points_per_cycle: int | None = None) -> LoadedState:
+    """The static state of a train whose meshes are all of law 'linear' (bilateral springs), with no torque:
+    w = 0 at every drive angle (no mesh load), and the grid means of the meshes' stiffness and damping beyond
+    the constant parts k̄ b bᵀ, c̄ b bᵀ the model's K and D hold (module docstring).
+
+    Parameters
+    ----------
+    model : :class:`~gearbox_mbs.mbs.linear_model.LinearModel` (``cutoff_hz=None``, constant speed) whose meshes
+        are all :class:`~gearbox_mbs.contact.mesh_force.LinearSpurMesh`; any drive gain (0: free spin, as ROSS)
+    points_per_cycle : grid points per mesh cycle [-] (≥ 8; default :data:`POINTS_PER_CYCLE`)
+    """
+    sc = model.scenario
+    if sc.torque != 0.0:
+        raise ParameterError("scenario.torque", sc.torque, "must be 0 N·m for meshes of law 'linear' (the frequency "
+                             "domain takes them unloaded; use the law 'sliced' for a loaded mesh)")
+    om0 = sc.omega
+    if not om0 > 0:
+        raise ParameterError("scenario.speed_rpm", sc.speed_rpm, "must be > 0 1/min (the grid follows the mesh cycle)")
+    period = excitation_period(model)
+    cycles = max(float(period / p) for p in mesh_periods(model.train).values())
+    ppc = check_int("points_per_cycle", POINTS_PER_CYCLE if points_per_cycle is None else points_per_cycle, 8, 8192)
+    N = int(round(ppc * cycles))
+    theta = 2 * math.pi * float(period) * np.arange(N) / N
+    times = theta / om0
+    idx = [np.concatenate([model.block(hm.node1), model.block(hm.node2)]) for hm in model.half_meshes]
+    mcoords = np.unique(np.concatenate(idx))
+    nm = len(mcoords)
+    locs = [np.searchsorted(mcoords, i) for i in idx]
+    keep_grid = N <= MAX_PERIODIC_GRID
+    jac_grid = np.zeros((3, N if keep_grid else 1, nm, nm))
+    zero = np.zeros(12)
+    states = []
+    for hm, loc in zip(model.half_meshes, locs):
+        law = hm.law
+        jk = np.array([law.jacobian_small(t, zero, zero, 1.0, 0.0) for t in times])      # (N, 12, 12)
+        jt = np.array([law.jacobian_small(t, zero, zero, 0.0, 1.0) for t in times])
+        normal = np.asarray(law.geometry.normal, float)
+        k_bar, c_bar = law.matrix_part()
+        if keep_grid:
+            jac_grid[0][:, loc[:, None], loc[None, :]] += jk
+            jac_grid[2][:, loc[:, None], loc[None, :]] += jt
+        else:
+            jac_grid[0, 0][np.ix_(loc, loc)] += jk.mean(axis=0)
+            jac_grid[2, 0][np.ix_(loc, loc)] += jt.mean(axis=0)
+        k_t = np.array([law.stiffness_damping(t)[0] for t in times])
+        states.append(HalfMeshState(
+            pair=hm.pair, half=hm.half, loc=loc, normal=normal, dte_row=np.array(law.b),
+            force_k=np.zeros(N), force_d=np.zeros(N), grad_k=-jk[:, 6:9, :].transpose(0, 2, 1) @ normal,
+            grad_d=np.zeros((N, 12)), grad_t=-jt[:, 6:9, :].transpose(0, 2, 1) @ normal,
+            k_mean=jk.mean(axis=0), k_mean_d=np.zeros((12, 12)), c_mean=jt.mean(axis=0),
+            slice_force=np.zeros((N, 1)), slice_stiffness=k_t[:, None], B=np.array(law.b)[None, :],
+            damping_coef=c_bar / k_bar if k_bar > 0 else 0.0))
+    jac_mean = jac_grid.mean(axis=1)
+    return LoadedState(model=model, omega0=om0, period_rev=period, theta=theta, mesh_coords=mcoords,
+                       w_f=np.zeros(model.n), H=np.zeros((model.n, nm)), g=np.zeros((N, nm)), w_m=np.zeros((N, nm)),
+                       q_k=np.zeros((N, nm)), q_d=np.zeros((N, nm)), k_mesh=jac_mean[0], k_mesh_d=jac_mean[1],
+                       c_mesh=jac_mean[2], halves=states, newton_iterations=0,
+                       jacobians=jac_grid if keep_grid else None)
 
 
 def linearise(train, scenario, housing=None, points_per_cycle: int | None = None) -> LoadedState:

@@ -117,6 +117,55 @@ def _sparse_roots(M, C, K, n_modes: int, f_min_hz: float, sigma: float):
     return lam, phi
 
 
+def natural_frequencies(model, speed_rpm: float | None = None, n_modes: int = 24, f_min: float = 1.0) -> dict:
+    """Undamped natural frequencies of a linear model (full FE system) at drive speed ``speed_rpm`` [1/min].
+
+    Parameters
+    ----------
+    model : :class:`~gearbox_mbs.mbs.linear_model.LinearModel`; its matrices hold the meshes of law 'linear'
+        at their mean stiffness (sliced meshes, nonlinear, are not in them)
+    speed_rpm : drive speed [1/min]; ``None`` = the model's scenario speed, 0 = no gyroscopic terms
+    n_modes : number of modes [-]; f_min : lowest frequency kept [Hz]
+
+    Bearing, mesh and material damping left out, the gyroscopic terms kept (roots λ = ±i ω):
+    :func:`complex_modes` of (M, s G₀, K). Returns ``f_hz`` (ascending) [Hz], ``energy`` (kinetic-energy shares
+    ``lateral`` (u_x, u_y, θ_x, θ_y) / ``axial`` (u_z) / ``torsional`` (spin) per mode, :func:`motion_type_shares`)
+    and ``n_dof``.
+    """
+    scale = 1.0 if speed_rpm is None else speed_rpm / model.scenario.speed_rpm
+    lam, V = complex_modes(model.M, scale * model.G, model.K, n_modes, f_min_hz=f_min)
+    return dict(f_hz=(lam.imag / (2 * math.pi)).tolist(), energy=motion_type_shares(model, V), n_dof=int(model.n))
+
+
+def frequencies_over_speed(model, speeds_rpm, n_modes: int = 12) -> np.ndarray:
+    """Undamped natural frequencies [Hz] (len(speeds_rpm), n_modes) of a linear model over drive speeds
+    ``speeds_rpm`` [1/min], in ascending order at each speed (NaN where fewer modes exist):
+    :func:`natural_frequencies` with the gyroscopic matrix scaled per speed."""
+    out = np.full((len(speeds_rpm), n_modes), np.nan)
+    for i, sp in enumerate(speeds_rpm):
+        f = natural_frequencies(model, float(sp), n_modes)["f_hz"]
+        out[i, :len(f)] = f
+    return out
+
+
+def motion_type_shares(model, V) -> list[dict]:
+    """Kinetic-energy shares ``lateral`` / ``axial`` / ``torsional`` of the shaft coordinates per mode (columns of
+    ``V``, shapes of ``model``'s coordinates) [-]."""
+    n = model.M.shape[0]
+    loc = np.full(n, -1)
+    for o in model.offsets.values():
+        loc[o:o + NODE_DOF] = np.arange(NODE_DOF)
+    groups = dict(lateral=np.isin(loc, (UX, UY, TX, TY)), axial=loc == UZ, torsional=loc == PHI)
+    M = model.M
+    out = []
+    for i in range(V.shape[1]):
+        phi = V[:, i]
+        tot = float(np.real(np.conj(phi) @ (M @ phi)))
+        out.append({k: float(np.real(np.conj(np.where(m, phi, 0)) @ (M @ np.where(m, phi, 0)))) / tot
+                    for k, m in groups.items()})
+    return out
+
+
 def _place(n, idx, A) -> sps.csr_matrix:
     A = sps.coo_matrix(A)
     idx = np.asarray(idx)
@@ -154,9 +203,11 @@ def component_matrices(state, omega: float | None = None) -> dict:
             out[f"shaft:{sh.name}/{part}"] = (sel @ Kg @ sel, sel @ model.M @ sel)
     for pair in dict.fromkeys(h.pair for h in state.halves):
         Kc = sps.csr_matrix((n, n))
-        for h in state.halves:
+        for h, hm in zip(state.halves, model.half_meshes):
             if h.pair == pair:
                 Kc = Kc + _place(n, state.mesh_coords[h.loc], h.k_mean + (om / state.omega0) * h.k_mean_d)
+                if hasattr(hm.law, "matrix_part"):       # a linear mesh: its constant part sits in the model's K
+                    Kc = Kc + _place(n, state.mesh_coords[h.loc], hm.law.matrix_part()[0] * np.outer(hm.law.b, hm.law.b))
         out[f"mesh:{pair}"] = (Kc, None)
     tilt = {b.name: (b.k_tilt if b.k_tilt > 0 else 0.0) for b in train.bearings}
     for b in model.bearings:

@@ -6,7 +6,8 @@ mesh of law 'linear', bearings in x, y only) assembled by :func:`gearbox_mbs.mbs
 with a drive gain of 0 (free spin, as ROSS) and no load torque:
 
 * natural frequencies: the model's M, K (meshes at their stiffness) and gyroscopic matrix G
-  (:mod:`gearbox_mbs.mbs.linear_modes`);
+  (:func:`gearbox_mbs.frequency.modes.natural_frequencies`); the Campbell diagram also through the frequency
+  domain's :func:`gearbox_mbs.frequency.campbell.campbell` (:func:`campbell_diagram`);
 * time responses: :func:`gearbox_mbs.mbs.linear_model.integrate_linear` (Exudyn's Newmark on the sparse
   superelement) under the case's excitations as :class:`~gearbox_mbs.mbs.linear_model.GearLoad` s — a rotating
   unbalance force and a torque ripple on gear 1 (:func:`time_response`);
@@ -26,10 +27,12 @@ import numpy as np
 from gearbox_mbs.catalog.gearboxes import ross_reference_rotor as R
 from gearbox_mbs.errors import check_real, ParameterError
 from gearbox_mbs.fem.shaft_fe import UX, UY
+from gearbox_mbs.frequency.campbell import campbell as _campbell, Campbell
+from gearbox_mbs.frequency.linearisation import loaded_state
+from gearbox_mbs.frequency.modes import frequencies_over_speed, natural_frequencies
 from gearbox_mbs.inputs.scenario import ramp, Scenario
 from gearbox_mbs.inputs.solver import SolverSettings
 from gearbox_mbs.mbs.linear_model import assemble_linear_model, GearLoad, integrate_linear
-from gearbox_mbs.mbs.linear_modes import campbell as _campbell, natural_frequencies
 
 CHANNELS = ("gear1.x", "gear1.y", "gear2.x", "gear2.y", "mesh_deflection")
 #: condensation cut-offs of the time-response case [Hz]: with the constant mesh stiffness the gearbox default
@@ -56,7 +59,7 @@ _MODAL_RPM = 1000.0
 
 def geared_frequencies(rotor, speed_rpm: float = 0.0, n_modes: int = 24) -> dict:
     """Natural frequencies [Hz] of the geared rotor at ``speed_rpm`` [1/min] of shaft 1 (``f_hz``, ``energy``
-    shares, ``n_dof``): :func:`gearbox_mbs.mbs.linear_modes.natural_frequencies` of its full FE model."""
+    shares, ``n_dof``): :func:`gearbox_mbs.frequency.modes.natural_frequencies` of its full FE model."""
     return natural_frequencies(linear_model(R.geared_train(rotor), _MODAL_RPM), speed_rpm, n_modes)
 
 
@@ -68,7 +71,15 @@ def single_frequencies(shaft_params, n_modes: int = 24, speed_rpm: float = 0.0) 
 def campbell(rotor, speeds_rpm, n_modes: int = 12) -> np.ndarray:
     """Natural frequencies [Hz] (len(speeds_rpm), n_modes) of the geared rotor over shaft-1 speeds ``speeds_rpm``
     [1/min]: one assembly, the gyroscopic matrix scaled per speed."""
-    return _campbell(linear_model(R.geared_train(rotor), _MODAL_RPM), speeds_rpm, n_modes)
+    return frequencies_over_speed(linear_model(R.geared_train(rotor), _MODAL_RPM), speeds_rpm, n_modes)
+
+
+def campbell_diagram(rotor, speeds_rpm, n_modes: int = 12) -> Campbell:
+    """The geared rotor's Campbell diagram through the frequency-domain code over shaft-1 speeds ``speeds_rpm``
+    [1/min]: :func:`gearbox_mbs.frequency.campbell.campbell` of its unloaded state
+    (:func:`~gearbox_mbs.frequency.linearisation.loaded_state`: a mesh of law 'linear', no torque), modes followed
+    by their shapes, the GMF and shaft orders and their crossings."""
+    return _campbell(loaded_state(linear_model(R.geared_train(rotor), _MODAL_RPM)), speeds_rpm, n_modes)
 
 
 def torque_ripple(case):
