@@ -35,7 +35,7 @@ nav:
       - Housing FE: api/fem.md
       - Reduced models: api/reduced.md
       - Post-processing: api/post.md
-      - Studies and sweeps: api/workflows.md
+      - Workflows: api/workflows.md
   - Gallery: gallery.md
   - Validation: validation.md
 

@@ -385,12 +385,12 @@ def test_sweep_json_stdout_is_one_object_when_cases_fail(inputs, capsys):
 
 
 def test_nan_and_inf_metrics_fail_the_case_and_records_are_strict_json(tmp_path):
-    from gearbox_mbs.workflows import sweep as sw
+    from gearbox_mbs.workflows.sweep_execute import check_metrics
     from gearbox_mbs.io import save_json_atomic
     for bad in (float("nan"), float("inf"), np.float64("-inf")):
         with pytest.raises(ValueError, match="is not a finite number"):
-            sw._check_metrics({"a_m": bad})
-    assert sw._check_metrics({"a_m": None, "b": True, "c": 2}) == {"a_m": None, "b": 1.0, "c": 2.0}
+            check_metrics({"a_m": bad})
+    assert check_metrics({"a_m": None, "b": True, "c": 2}) == {"a_m": None, "b": 1.0, "c": 2.0}
     p = save_json_atomic(tmp_path / "r.json", {"x": float("nan"), "y": [np.float64("inf"), 1.0]})
     assert _strict(p.read_text()) == {"x": None, "y": [None, 1.0]}
 
