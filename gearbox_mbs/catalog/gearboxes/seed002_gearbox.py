@@ -22,15 +22,25 @@ Everything else is chosen here (the seed does not give it) — values and reason
   quenched and tempered shaft steel.
   The element counts 100/106 are the seed's; 1.75 m / 100 and 1.855 m / 106 both give 17.5 mm.
 * Material damping of the shafts: stiffness-proportional β = 5 µs (ζ = 0.8 % at 500 Hz).
-* Bearings (spherical roller, e.g. the 230/240 series with 340/380 mm bore): radial stiffness
-  3.0·10⁹ N/m (input) and 3.5·10⁹ N/m (output), axial 0.6·10⁹ N/m for the fixed input bearing —
-  orders of magnitude from Hertzian line-contact load–deflection estimates for loaded roller
-  bearings of this size (Harris & Kotzalas, *Rolling Bearing Analysis*, 5th ed., 2006, ch. 7: δ ∝
-  Q^0.9 / l^0.8 for line contact, linearised at the operating load); radial damping 2·10⁵ N·s/m
-  (≈ 1 % of critical on the shaft bouncing mode, a common choice in gear-dynamics models where the
-  lubricant film damping is not computed). Spherical roller bearings are self-aligning: no tilt
-  stiffness. Floating bearings carry no axial load (seed 002: the output shaft floats — the
-  herringbone gear centres it axially).
+* Bearings (spherical roller, self-aligning: no tilt stiffness; floating bearings carry no axial load —
+  seed 002: the output shaft floats, the herringbone gear centres it axially). Two stiffness sets
+  (``bearing_stiffness``):
+
+  - ``"nominal"`` (default): radial 3.0·10⁹ N/m (input) and 3.5·10⁹ N/m (output), axial 0.6·10⁹ N/m for the
+    fixed input bearing — round orders of magnitude;
+  - ``"palmgren"``: the tangent stiffness at the operating load from Palmgren's line-contact law
+    δ = 3.84·10⁻⁵ Q^0.9/l^0.8 [mm, N] on each roller–raceway contact, summed over the loaded zone
+    (:func:`gearbox_mbs.geometry.roller_bearing.roller_bearing_stiffness`; Harris & Kotzalas, *Rolling Bearing
+    Analysis*, 5th ed., 2006, ch. 6–7) for the 230 series, 23068 (input, 340 × 520 × 133 mm) and 23076
+    (output, 380 × 560 × 135 mm), at the mean radial bearing load of the 560 kN·m operating point, 690 kN
+    (|F| of ``bearing_force.output-a`` in the perfect-gear run). The roller set is our estimate, not catalogue
+    data: per row 23 (input) / 24 (output) rollers, effective length 50 mm, contact angle α = 7.2°
+    (α = atan(e / 1.5), ISO 281, with e ≈ 0.19 of the 230 series). Result: radial 11.05·10⁹ / 11.48·10⁹ N/m,
+    axial 0.325·10⁹ N/m (≈ 2 tan²α k_r). Ring, fit and clearance compliance are left out (they lower both).
+
+  Radial damping 2·10⁵ N·s/m per bearing: c / (2√(k m)) on each shaft's rigid bouncing mode on its two
+  bearings is ≈ 5 % of critical (input) and 3.8 % (output) with the nominal stiffness (≈ 2.6 / 2.1 % with
+  ``"palmgren"``) — a choice where the lubricant film damping is not computed. Axial damping 10⁵ N·s/m.
 * Mesh: 20 slices per half, mesh damping ratio ζ = 0.05 (Kahraman & Singh range 0.03–0.17), friction
   μ = 0.15 (seed), herringbone halves mirror-symmetric (stagger 0), transverse backlash 0.5 mm
   (ISO/AGMA range for m_n = 25 mm, centre distance 0.79 m), ISO 6336-1 mean stiffness per half along
@@ -44,7 +54,9 @@ Everything else is chosen here (the seed does not give it) — values and reason
 from __future__ import annotations
 
 from gearbox_mbs.catalog.gearboxes import seed002_gears as seed_gears
+from gearbox_mbs.errors import check_choice, check_real
 from gearbox_mbs.geometry.involute import pair_geometry
+from gearbox_mbs.geometry.roller_bearing import roller_bearing_stiffness
 from gearbox_mbs.inputs.gears import GearPair, HerringboneGear
 from gearbox_mbs.inputs.material import Material
 from gearbox_mbs.inputs.train import Bearing, GearOnShaft, GearTrain, Mesh, Shaft, ShaftSegment
@@ -68,10 +80,29 @@ def center_distance() -> float:
     return pair_geometry(GearPair(p, g)).center_distance
 
 
+#: mean radial load of each bearing at 560 kN·m [N] (perfect gears), the operating point of the Palmgren set
+BEARING_LOAD_N = 6.9e5
+#: the assumed roller sets (Z per row, effective length [m], contact angle [°]) of 23068 (input) and 23076
+#: (output): our estimate for the 230 series (module docstring)
+ROLLERS = {"input": (23, 0.050, 7.2), "output": (24, 0.050, 7.2)}
+STIFFNESS_SETS = ("nominal", "palmgren")
+
+
+def bearing_stiffnesses(kind: str = "nominal") -> tuple[float, float, float]:
+    """(radial input, radial output, axial of the fixed input bearing) [N/m] of the stiffness set ``kind``."""
+    check_choice("bearing_stiffness", kind, STIFFNESS_SETS)
+    if kind == "nominal":
+        return 3.0e9, 3.5e9, 0.6e9
+    b_in = roller_bearing_stiffness(BEARING_LOAD_N, *ROLLERS["input"])
+    b_out = roller_bearing_stiffness(BEARING_LOAD_N, *ROLLERS["output"])
+    return b_in.radial_n_per_m, b_out.radial_n_per_m, b_in.axial_n_per_m
+
+
 def gearbox(input_elements: int = 100, output_elements: int = 106, slices_per_half: int = 20,
             friction: float = 0.15, mesh_damping_ratio: float = 0.05, stiffness_shape: str = "smooth",
             shaft_material: Material = STEEL, bearing_scale: float = 1.0, backlash: float = 0.0005,
-            shaft_damping_beta: float = 5e-6) -> GearTrain:
+            shaft_damping_beta: float = 5e-6, bearing_stiffness: str = "nominal",
+            axial_stiffness: float | None = None) -> GearTrain:
     """The seed 002/003 gearbox.
 
     Parameters
@@ -83,6 +114,8 @@ def gearbox(input_elements: int = 100, output_elements: int = 106, slices_per_ha
     stiffness_shape : 'smooth', 'constant' or 'mean' (constant ISO k_mean = c_γα b / cos²β_b)
     shaft_material : shaft material (e.g. a very stiff one for rigid-limit checks)
     bearing_scale : factor on all bearing stiffnesses [-]
+    bearing_stiffness : 'nominal' or 'palmgren' — the stiffness set of the module docstring
+    axial_stiffness : axial stiffness of the fixed input bearing [N/m] (before ``bearing_scale``); None = the set's
     backlash : transverse backlash [m]
     shaft_damping_beta : stiffness-proportional shaft damping β [s]
     """
@@ -101,13 +134,16 @@ def gearbox(input_elements: int = 100, output_elements: int = 106, slices_per_ha
         ShaftSegment(0.85, 1.10, 0.36),
     ), material=shaft_material, n_elements=output_elements, damping_beta=shaft_damping_beta)
     ks = bearing_scale
+    k_in, k_out, k_ax = bearing_stiffnesses(bearing_stiffness)
+    if axial_stiffness is not None:
+        k_ax = check_real("axial_stiffness", axial_stiffness, 0.0, 1e13, lo_open=True, unit="N/m")
     br = dict(radial_damping=2e5, self_aligning=True)
     bearings = (
-        Bearing("input-fixed", "input", -BEARING_Z, 3.0e9 * ks, axial_stiffness=0.6e9 * ks, axial_damping=1e5,
+        Bearing("input-fixed", "input", -BEARING_Z, k_in * ks, axial_stiffness=k_ax * ks, axial_damping=1e5,
                 kind="fixed", seat="seat-input-fixed", **br),
-        Bearing("input-floating", "input", BEARING_Z, 3.0e9 * ks, kind="floating", seat="seat-input-floating", **br),
-        Bearing("output-a", "output", -BEARING_Z, 3.5e9 * ks, kind="floating", seat="seat-output-a", **br),
-        Bearing("output-b", "output", BEARING_Z, 3.5e9 * ks, kind="floating", seat="seat-output-b", **br),
+        Bearing("input-floating", "input", BEARING_Z, k_in * ks, kind="floating", seat="seat-input-floating", **br),
+        Bearing("output-a", "output", -BEARING_Z, k_out * ks, kind="floating", seat="seat-output-a", **br),
+        Bearing("output-b", "output", BEARING_Z, k_out * ks, kind="floating", seat="seat-output-b", **br),
     )
     mesh = Mesh("pinion-gear", "pinion", "gear", slices_per_half=slices_per_half, damping_ratio=mesh_damping_ratio,
                 friction=friction, stagger=0.0, backlash=backlash, stiffness_shape=stiffness_shape)
