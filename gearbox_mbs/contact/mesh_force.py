@@ -21,14 +21,16 @@ centre-line component of ``n`` reversed) and the same slice stiffness.
 
 Force law per slice (drive flank ``δ_j > 0``; back flank ``δ^b_j < −2 b_n``; free in between)::
 
-    F_j = k_j(φ_1) δ_j + c_j δ̇_j                (drive flank)
-    F_j = k_j(φ_1) (δ^b_j + 2 b_n) + c_j δ̇^b_j  (back flank, F_j < 0 when pressed)
+    F_j = max(0, k_j(φ_1) δ_j + c_j δ̇_j)                (drive flank: a slice never pulls)
+    F_j = min(0, k_j(φ_1) (δ^b_j + 2 b_n) + c_j δ̇^b_j)  (back flank, F_j < 0 when pressed)
     δ_j = x_j − g_j,   δ^b_j = x^b_j + g^b_j      (x = rigid approach B·w; gaps of each flank)
     c_j = c_ratio · k_j(φ_1)   (mesh damping proportional to slice stiffness; zero out of contact)
 
 Optional Coulomb friction (drive flank only) acts along ``w_s = e_z × t`` at the tooth contact points
 ``s_k`` (distance from the pitch point along the transverse line of action), its sign smoothed through
-the pitch point by ``tanh(s_k / s_eps)``; load shared equally among the teeth of a slice in contact.
+the pitch point by ``tanh(s_k / s_eps)``; load shared equally among the teeth of a slice in contact. Its
+moments on each half: about the axis (arm of the pitch point plus ``s_k``) and the tilting moment
+``ζ_j e_z × F_fric`` of slice ``j`` at its axial position ``ζ_j``.
 
 Generalised forces are ``Q_q = A(q)ᵀ Q_w`` with ``A = ∂w/∂q`` (Euler-parameter map with exact Hessian),
 and the Jacobians returned are derivatives of ``−Q`` (Exudyn's left-hand-side convention). The only
@@ -295,6 +297,13 @@ class SlicedHalfMesh:
         self._bh = np.zeros(12)
         self._bh[5] = -1.0
         self._bh[11] = 1.0
+        # tilting moments of the friction force at the slices' axial positions ζ_j: on half 2
+        # ζ e_z × (F w_s) = −ζ F t (t = w_s × e_z the transverse line of action), on half 1 the opposite
+        self._zeta = np.ascontiguousarray(g.r1[:, 2], float)
+        t_tr = np.cross(g.friction_dir, [0.0, 0.0, 1.0])
+        self._bt = np.zeros(12)
+        self._bt[3:5] = t_tr[:2]
+        self._bt[9:11] = -t_tr[:2]
         n_teeth = int(np.ceil((g.s_end - g.s_start) / g.p_bt)) + 1
         self._kk = np.arange(n_teeth)
         # constants of the fast path
@@ -378,9 +387,10 @@ class SlicedHalfMesh:
         on1, on2 = omega[0] - w_t[5], omega[1] - w_t[11]
         d_t = B @ w_t - (dg1 * on1 + dg2 * on2)
         db_t = Bb @ w_t + (dgb1 * on1 + dgb2 * on2)
-        drive = d > 0.0
-        back = db < 0.0
-        c = self.damping_ratio_coef * k
+        cr = self.damping_ratio_coef
+        drive = (d > 0.0) & (d + cr * d_t > 0.0)          # in contact and pressing (a slice never pulls)
+        back = (db < 0.0) & (db + cr * db_t < 0.0)
+        c = cr * k
         F = np.where(drive, k * d + c * d_t, 0.0) + np.where(back, k * db + c * db_t, 0.0)
         return dict(k=k, dk=dk, g=g, B=B, Bb=Bb, d=d, db=db, d_t=d_t, db_t=db_t, drive=drive, back=back,
                     c=c, F=F, dg1=dg1, dg2=dg2)
@@ -422,7 +432,8 @@ class SlicedHalfMesh:
         Qw = -(Fd @ self.B + Fb @ self.Bb)
         if self.mu:
             f, h = self._friction(phis[0], drv)
-            Qw += self.mu * ((Fd * f).sum() * self._bf + (Fd * h).sum() * self._bh)
+            Qw += self.mu * ((Fd * f).sum() * self._bf + (Fd * h).sum() * self._bh
+                             + (Fd * f * self._zeta).sum() * self._bt)
         return Qw
 
     def jacobian_reference(self, t, q, q_t, f_q: float = 1.0, f_qt: float = 0.0) -> np.ndarray:
@@ -451,14 +462,18 @@ class SlicedHalfMesh:
         if self.mu:
             f, h, df, dh = self._friction(phis[0], drv, derivative=True)
             Fd = np.where(drv, st["F"], 0.0)
+            z = self._zeta
             rowF = (f[:, None] * np.where(drv[:, None], dF_dw, 0.0)).sum(0)
             rowH = (h[:, None] * np.where(drv[:, None], dF_dw, 0.0)).sum(0)
+            rowT = ((f * z)[:, None] * np.where(drv[:, None], dF_dw, 0.0)).sum(0)
             rowF[5] += Fd @ df
             rowH[5] += Fd @ dh
-            dQ_dw += self.mu * (np.outer(self._bf, rowF) + np.outer(self._bh, rowH))
+            rowT[5] += Fd @ (df * z)
+            dQ_dw += self.mu * (np.outer(self._bf, rowF) + np.outer(self._bh, rowH) + np.outer(self._bt, rowT))
             rowF = (f[:, None] * np.where(drv[:, None], dF_dwt, 0.0)).sum(0)
             rowH = (h[:, None] * np.where(drv[:, None], dF_dwt, 0.0)).sum(0)
-            dQ_dwt += self.mu * (np.outer(self._bf, rowF) + np.outer(self._bh, rowH))
+            rowT = ((f * z)[:, None] * np.where(drv[:, None], dF_dwt, 0.0)).sum(0)
+            dQ_dwt += self.mu * (np.outer(self._bf, rowF) + np.outer(self._bh, rowH) + np.outer(self._bt, rowT))
         # chain rule: Q_q = Aᵀ Q_w(w(q), A q_t)
         Jq = A.T @ dQ_dw @ A + self._hessian_contract(a_list, Qw)
         Jwt = A.T @ dQ_dwt
@@ -475,7 +490,7 @@ class SlicedHalfMesh:
 
     # --- fast path (used by Exudyn) --------------------------------------------------------------
     def _tabulate_friction(self, n_table: int = 2048) -> "TabulatedStiffness":
-        """Friction weights f_j, h_j over one mesh cycle (periodic, interpolated like the stiffness)."""
+        """Friction weights f_j, h_j, f_j ζ_j over one mesh cycle (periodic, interpolated like the stiffness)."""
         g = self.geometry
         cpr = g.teeth1 / TWO_PI
         ph = np.arange(n_table) / n_table
@@ -483,7 +498,7 @@ class SlicedHalfMesh:
         on = np.ones(g.n_slices, bool)
         for x in ph:
             f, h = self._friction(x / cpr, on)
-            rows.append(np.concatenate([f, h]))
+            rows.append(np.concatenate([f, h, f * self._zeta]))
         return TabulatedStiffness(np.array(rows), cpr)
 
     def _spin_angles(self, q, pn1: float, pn2: float) -> tuple[float, float]:
@@ -513,9 +528,9 @@ class SlicedHalfMesh:
         db = self.Bb @ w + gb + 2.0 * self.half_backlash
         d_t = self.B @ w_t - dg1 * om1 - dg2 * om2
         db_t = self.Bb @ w_t + dgb1 * om1 + dgb2 * om2
-        ind = d > 0.0
-        inb = db < 0.0
         cr = self.damping_ratio_coef
+        ind = (d > 0.0) & (d + cr * d_t > 0.0)            # in contact and pressing (a slice never pulls)
+        inb = (db < 0.0) & (db + cr * db_t < 0.0)
         kd = k * ind
         kb = k * inb
         Fd = kd * (d + cr * d_t)
@@ -529,9 +544,9 @@ class SlicedHalfMesh:
         if self.mu:
             vals, slopes = self._fric_table(phi1)
             S = self.geometry.n_slices
-            fr = (vals[:S], vals[S:], slopes[:S], slopes[S:])
+            fr = (vals[:S], vals[S:2 * S], slopes[:S], slopes[S:2 * S], vals[2 * S:], slopes[2 * S:])
             Fd = c["Fd"]
-            Qw += self.mu * ((Fd @ fr[0]) * self._bf + (Fd @ fr[1]) * self._bh)
+            Qw += self.mu * ((Fd @ fr[0]) * self._bf + (Fd @ fr[1]) * self._bh + (Fd @ fr[4]) * self._bt)
         return Qw, fr
 
     def _kernel_gaps(self, phi1: float, phi2: float) -> tuple:
@@ -547,7 +562,7 @@ class SlicedHalfMesh:
         st = self.stiffness
         ft = self._fric_table if self._fric_table is not None else st
         return (self.B, self.Bb, st.table, st.slope, st.cpr, self._fric_table is not None, ft.table, ft.slope,
-                float(self.mu), self._bf, self._bh, float(self.half_backlash), float(self.damping_ratio_coef))
+                float(self.mu), self._bf, self._bh, self._bt, float(self.half_backlash), float(self.damping_ratio_coef))
 
     def _kernel(self, t, q, q_t, want_jac, f_q=1.0, f_qt=0.0):
         from gearbox_mbs.contact.mesh_kernel import mesh_eval
@@ -608,16 +623,20 @@ class SlicedHalfMesh:
         dQ_dw = -(B.T @ dFd + Bb.T @ dFb)
         dQ_dwt = -(B.T @ dFd_t + Bb.T @ dFb_t)
         if fr is not None:
-            f, h, df, dh = fr
+            f, h, df, dh, fz, dfz = fr
             f = f * c["ind"]
             h = h * c["ind"]
+            fz = fz * c["ind"]
             rowF = f @ dFd
             rowH = h @ dFd
+            rowT = fz @ dFd
             Fd = c["Fd"]
             rowF[5] += Fd @ (df * c["ind"])
             rowH[5] += Fd @ (dh * c["ind"])
-            dQ_dw += self.mu * (np.outer(self._bf, rowF) + np.outer(self._bh, rowH))
-            dQ_dwt += self.mu * (np.outer(self._bf, f @ dFd_t) + np.outer(self._bh, h @ dFd_t))
+            rowT[5] += Fd @ (dfz * c["ind"])
+            dQ_dw += self.mu * (np.outer(self._bf, rowF) + np.outer(self._bh, rowH) + np.outer(self._bt, rowT))
+            dQ_dwt += self.mu * (np.outer(self._bf, f @ dFd_t) + np.outer(self._bh, h @ dFd_t)
+                                 + np.outer(self._bt, fz @ dFd_t))
         return dQ_dw, dQ_dwt
 
     # --- small-motion coordinates (the linear formulation: the coordinates *are* w) ---------------
@@ -694,10 +713,12 @@ class SlicedHalfMesh:
         Returns
         -------
         dict with ``force`` (N,) total normal force Σ F_j (drive positive, back negative) [N],
-        ``force_vec`` (N, 3) force of gear 1 on gear 2 [N], ``dte`` (N,) mean normal approach of the
+        ``force_vec`` (N, 3) normal force of gear 1 on gear 2 [N], ``dte`` (N,) mean normal approach of the
         slices from the displacements (gaps excluded) divided by cos β_b, i.e. along the transverse line
-        of action [m], ``contact_fraction`` (N,) share of slices in drive contact [-], ``slice_force``
-        (N, S) [N].
+        of action [m], ``contact_fraction`` (N,) share of slices in drive contact (and pressing) [-],
+        ``slice_force`` (N, S) normal slice forces [N], ``friction`` (N,) friction force of gear 1 on gear 2
+        along ``w_s = e_z × t`` Σ μ F_j f_j [N] (signed: f_j the tooth-averaged sliding sign), ``slice_friction``
+        (N, S) [N], ``contact_force`` (N,) magnitude of the total (normal + friction) contact force [N].
         """
         states = []
         for m in range(len(t)):
@@ -734,8 +755,22 @@ class SlicedHalfMesh:
         n, nb = self.geometry.normal, self.geometry.normal_back
         cosb = np.hypot(n[0], n[1])
         fvec = (F * drive).sum(1)[:, None] * n[None, :] + (F * back).sum(1)[:, None] * nb[None, :]
-        return dict(force=F.sum(1), force_vec=fvec, dte=(W @ self.B.T).mean(1) / cosb,
-                    contact_fraction=drive.mean(1), slice_force=F)
+        S = self.geometry.n_slices
+        if self._fric_table is not None:
+            fw = np.array([self._fric_table(pn[m, 0] + W[m, 5])[0][:S] for m in range(len(t))]).reshape(len(t), S)
+            sfr = self.mu * F * drive * fw
+        else:
+            sfr = np.zeros_like(F)
+        return self._with_friction(dict(force=F.sum(1), force_vec=fvec, dte=(W @ self.B.T).mean(1) / cosb,
+                                        contact_fraction=drive.mean(1), slice_force=F), sfr)
+
+    def _with_friction(self, out: dict, slice_friction) -> dict:
+        """``out`` with ``friction``, ``slice_friction`` and ``contact_force`` from the slice friction forces
+        (N, S) [N] along ``w_s``."""
+        fr = slice_friction.sum(1)
+        total = out["force_vec"] + fr[:, None] * self.geometry.friction_dir[None, :]
+        out.update(friction=fr, slice_friction=slice_friction, contact_force=np.linalg.norm(total, axis=1))
+        return out
 
     def _channels(self, states) -> dict[str, np.ndarray]:
         N = len(states)
@@ -745,6 +780,7 @@ class SlicedHalfMesh:
         dte = np.empty(N)
         frac = np.empty(N)
         sf = np.empty((N, S))
+        sfr = np.zeros((N, S))
         n, nb = self.geometry.normal, self.geometry.normal_back
         cosb = np.hypot(n[0], n[1])
         for m, (w, w_t, phis, omega) in enumerate(states):
@@ -755,7 +791,10 @@ class SlicedHalfMesh:
             dte[m] = (self.B @ w).mean() / cosb
             frac[m] = st["drive"].mean()
             sf[m] = F
-        return dict(force=force, force_vec=fvec, dte=dte, contact_fraction=frac, slice_force=sf)
+            if self.mu:
+                sfr[m] = self.mu * np.where(st["drive"], F, 0.0) * self._friction(phis[0], st["drive"])[0]
+        return self._with_friction(dict(force=force, force_vec=fvec, dte=dte, contact_fraction=frac, slice_force=sf),
+                                   sfr)
 
 
 class TabulatedStiffness:
@@ -869,9 +908,11 @@ class LinearSpurMesh:
     def channels_small(self, t, W, W_t) -> dict[str, np.ndarray]:
         """Mesh channels over time from ``W``, ``W_t`` (N, 12): ``force`` (N,) = k δ + c δ̇ [N] along ``normal``
         (the whole spring), ``force_vec`` (N, 3) of gear 1 on gear 2 [N], ``dte`` (N,) = δ [m] (a spur mesh: the
-        transverse line of action), ``contact_fraction`` (N,) = 1 (bilateral), ``slice_force`` (N, 1) [N]."""
+        transverse line of action), ``contact_fraction`` (N,) = 1 (bilateral), ``slice_force`` (N, 1) [N],
+        ``friction`` (N,) = 0 (no friction model), ``contact_force`` (N,) = |force| [N]."""
         d, d_t = np.asarray(W, float) @ self.b, np.asarray(W_t, float) @ self.b
         kc = np.array([self.stiffness_damping(tt) for tt in t]).reshape(len(t), 2)
         F = kc[:, 0] * d + kc[:, 1] * d_t
         return dict(force=F, force_vec=F[:, None] * self.geometry.normal[None, :], dte=d,
-                    contact_fraction=np.ones(len(t)), slice_force=F[:, None])
+                    contact_fraction=np.ones(len(t)), slice_force=F[:, None], friction=np.zeros(len(t)),
+                    slice_friction=np.zeros((len(t), 1)), contact_force=np.abs(F))

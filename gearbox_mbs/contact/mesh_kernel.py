@@ -82,7 +82,7 @@ def _lookup(tab, slope, cpr, phi1):
 
 
 @njit(cache=True)
-def _contact_small(w, wt, phi1, om1, om2, B, Bb, ktab, kslope, kcpr, has_fric, ftab, fslope, mu, bf, bh, hb, cr,
+def _contact_small(w, wt, phi1, om1, om2, B, Bb, ktab, kslope, kcpr, has_fric, ftab, fslope, mu, bf, bh, bt, hb, cr,
                    g, dg1, dg2, gb, dgb1, dgb2, want_jac, assume_contact=False):
     """Q_w (12,) and, if ``want_jac``, ∂Q_w/∂w, ∂Q_w/∂w_t (12, 12) of one half-mesh in small-motion coordinates.
 
@@ -97,9 +97,9 @@ def _contact_small(w, wt, phi1, om1, om2, B, Bb, ktab, kslope, kcpr, has_fric, f
     ind = np.zeros(S)
     inb = np.zeros(S)
     for j in range(S):
-        if d[j] > 0.0:
+        if d[j] > 0.0 and d[j] + cr * d_t[j] > 0.0:         # in contact and pressing (a slice never pulls)
             ind[j] = 1.0
-        if db[j] < 0.0:
+        if db[j] < 0.0 and db[j] + cr * db_t[j] < 0.0:
             inb[j] = 1.0
     kd = k * ind
     kb = k * inb
@@ -108,15 +108,19 @@ def _contact_small(w, wt, phi1, om1, om2, B, Bb, ktab, kslope, kcpr, has_fric, f
     Qw = -(Fd @ B + Fb @ Bb)
     f = np.zeros(S)
     h = np.zeros(S)
+    fz = np.zeros(S)
     df = np.zeros(S)
     dh = np.zeros(S)
+    dfz = np.zeros(S)
     if has_fric:
         fv, fs = _lookup(ftab, fslope, kcpr, phi1)
         f = fv[:S] * ind
-        h = fv[S:] * ind
+        h = fv[S:2 * S] * ind
+        fz = fv[2 * S:3 * S] * ind
         df = fs[:S] * ind
-        dh = fs[S:] * ind
-        Qw += mu * ((Fd @ f) * bf + (Fd @ h) * bh)
+        dh = fs[S:2 * S] * ind
+        dfz = fs[2 * S:3 * S] * ind
+        Qw += mu * ((Fd @ f) * bf + (Fd @ h) * bh + (Fd @ fz) * bt)
     dQ = np.zeros((12, 12))
     dQt = np.zeros((12, 12))
     if not want_jac:
@@ -144,27 +148,29 @@ def _contact_small(w, wt, phi1, om1, om2, B, Bb, ktab, kslope, kcpr, has_fric, f
     if has_fric:
         rowF = f @ dFd
         rowH = h @ dFd
+        rowT = fz @ dFd
         rowF[5] += Fd @ df
         rowH[5] += Fd @ dh
-        dQ += mu * (np.outer(bf, rowF) + np.outer(bh, rowH))
-        dQt += mu * (np.outer(bf, f @ dFd_t) + np.outer(bh, h @ dFd_t))
+        rowT[5] += Fd @ dfz
+        dQ += mu * (np.outer(bf, rowF) + np.outer(bh, rowH) + np.outer(bt, rowT))
+        dQt += mu * (np.outer(bf, f @ dFd_t) + np.outer(bh, h @ dFd_t) + np.outer(bt, fz @ dFd_t))
     return Qw, dQ, dQt
 
 
 @njit(cache=True)
-def mesh_eval_small(w, wt, pn1, pn2, on1, on2, B, Bb, ktab, kslope, kcpr, has_fric, ftab, fslope, mu, bf, bh, hb,
+def mesh_eval_small(w, wt, pn1, pn2, on1, on2, B, Bb, ktab, kslope, kcpr, has_fric, ftab, fslope, mu, bf, bh, bt, hb,
                     cr, g, dg1, dg2, gb, dgb1, dgb2, want_jac, fq, fqt, assume_contact):
     """Q_w (12,) and, if ``want_jac``, ``fq ∂(−Q_w)/∂w + fqt ∂(−Q_w)/∂w_t`` (12, 12) of one half-mesh whose
     coordinates are the small-motion vectors ``w``, ``wt`` (12,) (spin entries: deviations from the nominal
     angles ``pn1``, ``pn2`` [rad] at the nominal rates ``on1``, ``on2`` [rad/s])."""
     Qw, dQ, dQt = _contact_small(w, wt, pn1 + w[5], on1 + wt[5], on2 + wt[11], B, Bb, ktab, kslope, kcpr, has_fric,
-                                 ftab, fslope, mu, bf, bh, hb, cr, g, dg1, dg2, gb, dgb1, dgb2, want_jac, assume_contact)
+                                 ftab, fslope, mu, bf, bh, bt, hb, cr, g, dg1, dg2, gb, dgb1, dgb2, want_jac, assume_contact)
     return Qw, -(fq * dQ + fqt * dQt)
 
 
 @njit(cache=True)
 def mesh_eval(q, qt, pn1, pn2, on1, on2, L1, L2, pref1, pref2, HX1, HY1, HX2, HY2, B, Bb,
-              ktab, kslope, kcpr, has_fric, ftab, fslope, mu, bf, bh, hb, cr,
+              ktab, kslope, kcpr, has_fric, ftab, fslope, mu, bf, bh, bt, hb, cr,
               g, dg1, dg2, gb, dgb1, dgb2, want_jac, fq, fqt, assume_contact):
     """Force (14,) and, if ``want_jac``, ``fq ∂(−Q)/∂q + fqt ∂(−Q)/∂q_t`` (14, 14) of one half-mesh on the
     Euler-parameter node coordinates ``q``, ``qt`` (14,) (``assume_contact``: see :func:`_contact_small`)."""
@@ -181,7 +187,7 @@ def mesh_eval(q, qt, pn1, pn2, on1, on2, L1, L2, pref1, pref2, HX1, HY1, HX2, HY
     wt[0] = qt[0]; wt[1] = qt[1]; wt[2] = qt[2]; wt[3] = r1[0]; wt[4] = r1[1]; wt[5] = r1[2]
     wt[6] = qt[7]; wt[7] = qt[8]; wt[8] = qt[9]; wt[9] = r2[0]; wt[10] = r2[1]; wt[11] = r2[2]
     Qw, dQ, dQt = _contact_small(w, wt, pn1 + e1, on1 + r1[2], on2 + r2[2], B, Bb, ktab, kslope, kcpr, has_fric,
-                                 ftab, fslope, mu, bf, bh, hb, cr, g, dg1, dg2, gb, dgb1, dgb2, want_jac, assume_contact)
+                                 ftab, fslope, mu, bf, bh, bt, hb, cr, g, dg1, dg2, gb, dgb1, dgb2, want_jac, assume_contact)
     Q = np.empty(14)
     Q[0:3] = Qw[0:3]
     Q[3:7] = Qw[3:6] @ G1
@@ -212,13 +218,14 @@ def mesh_eval(q, qt, pn1, pn2, on1, on2, L1, L2, pref1, pref2, HX1, HY1, HX2, HY
 
 @njit(cache=True)
 def half_meshes_small(q, qt, idx, pn, on, B, Bb, ktab, kslope, kn, kcpr, has_fric, ftab, fslope, fn, mu, bf, bh,
-                      hb, cr, gaps, want_jac, fq, fqt, assume_contact, f_out, jac_out):
+                      bt, hb, cr, gaps, want_jac, fq, fqt, assume_contact, f_out, jac_out):
     """All half-meshes of a model in small-motion coordinates in one call.
 
     ``q``, ``qt`` (n,) the integrated coordinates; per half-mesh h: ``idx[h]`` (12,) its coordinates in ``q``,
     ``pn[h]``, ``on[h]`` (2,) nominal angles [rad] and rates [rad/s], rows ``B[h]``, ``Bb[h]`` (S, 12)
     (padded slices have zero rows and zero stiffness), stiffness tables ``ktab[h]``/``kslope[h]`` of
-    ``kn[h]`` rows, cycles per rad ``kcpr[h]``, friction tables likewise, ``gaps[h]`` (6, S). Adds Q_w
+    ``kn[h]`` rows, cycles per rad ``kcpr[h]``, friction tables likewise (f, h, f ζ weights: 3 S columns), friction
+    force, axial-moment and tilting-moment vectors ``bf[h]``, ``bh[h]``, ``bt[h]`` (12,), ``gaps[h]`` (6, S). Adds Q_w
     to ``f_out`` (n,) and, with ``want_jac``, writes ``fq ∂(−Q_w)/∂w + fqt ∂(−Q_w)/∂w_t`` to ``jac_out[h]``.
     """
     H = idx.shape[0]
@@ -236,7 +243,7 @@ def half_meshes_small(q, qt, idx, pn, on, B, Bb, ktab, kslope, kn, kcpr, has_fri
         fs = fslope[h, :nf]
         g = gaps[h]
         Qw, dQ, dQt = _contact_small(w, wt, pn[h, 0] + w[5], on[h, 0] + wt[5], on[h, 1] + wt[11], B[h], Bb[h],
-                                     kt, ks, kcpr[h], has_fric[h], ft, fs, mu[h], bf[h], bh[h], hb[h], cr[h],
+                                     kt, ks, kcpr[h], has_fric[h], ft, fs, mu[h], bf[h], bh[h], bt[h], hb[h], cr[h],
                                      g[0], g[1], g[2], g[3], g[4], g[5], want_jac, assume_contact)
         for r in range(12):
             f_out[idx[h, r]] += Qw[r]
@@ -266,10 +273,10 @@ def slice_history(W, Wt, pn, on, B, Bb, ktab, kslope, kcpr, hb, cr, gaps):
         d_t = B @ wt - g[1] * om1 - g[2] * om2
         db_t = Bb @ wt + g[4] * om1 + g[5] * om2
         for j in range(S):
-            if d[j] > 0.0:
+            if d[j] > 0.0 and d[j] + cr * d_t[j] > 0.0:         # a slice never pulls
                 F[m, j] += k[j] * (d[j] + cr * d_t[j])
                 drive[m, j] = True
-            if db[j] < 0.0:
+            if db[j] < 0.0 and db[j] + cr * db_t[j] < 0.0:
                 F[m, j] += k[j] * (db[j] + cr * db_t[j])
                 back[m, j] = True
     return F, drive, back

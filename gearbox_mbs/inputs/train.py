@@ -103,6 +103,13 @@ class Shaft:
         return replace(self, **changes)
 
 
+ATTACHMENTS = ("node", "face")
+#: factor on the section stiffness of the shaft elements under a face-attached half (RBE2 penalty) [-]: the
+#: static compliance left in the tie is ≈ 1/factor of that of the bare shaft under the face
+#: (validation/gear_attachment.md: GMF force within 0.1 % of factor 10⁴)
+FACE_TIE_FACTOR = 1000.0
+
+
 @dataclass(frozen=True)
 class GearOnShaft:
     """A (herringbone or helical) gear rigidly attached to a shaft.
@@ -117,6 +124,15 @@ class GearOnShaft:
         inertia about the axis and about a diameter through the gear centre [kg·m²]; ``None`` = an annulus of
         the gear material from the shaft to the reference diameter. A herringbone gear's halves each carry
         half the mass and polar inertia and the diametral inertia that sums to the given one about the centre.
+    attachment : how each half grips its shaft — 'node' (the half is a rigid body on the one shaft node at its
+        centre; the shaft under the teeth bends and twists with its own section) or 'face' (RBE2-like: the
+        shaft under the half's face width moves rigidly with the half — its elements get
+        :data:`FACE_TIE_FACTOR` × their section stiffness, a penalty tie in both formulations)
+    hub_diameter : outer diameter [m] of the gear body that joins the shaft over the whole gear (under both
+        faces and across the gap between the halves of a herringbone gear: the hub connection between the
+        halves), acting with the shaft as one section (stiffness of the full section; the material outside the
+        shaft adds mass only in the gap, the halves already hold it under the faces); ``None`` = the halves
+        are joined through the shaft alone. E.g. an integral pinion shaft: the root diameter.
     """
 
     name: str
@@ -126,6 +142,8 @@ class GearOnShaft:
     mass: float | None = None
     polar_inertia: float | None = None
     diametral_inertia: float | None = None
+    attachment: str = "node"
+    hub_diameter: float | None = None
 
     def __post_init__(self):
         check_name("name", self.name)
@@ -133,6 +151,9 @@ class GearOnShaft:
         if not isinstance(self.gear, (HelicalGear, HerringboneGear)):
             raise ParameterError("gear", type(self.gear).__name__, "must be a HelicalGear or HerringboneGear")
         check_real("z", self.z, -100.0, 100.0, unit="m")
+        check_choice("attachment", self.attachment, ATTACHMENTS)
+        if self.hub_diameter is not None:
+            check_real("hub_diameter", self.hub_diameter, 0.0, 20.0, lo_open=True, unit="m")
         given = [v is not None for v in (self.mass, self.polar_inertia, self.diametral_inertia)]
         if any(given) and not all(given):
             raise ParameterError("mass", (self.mass, self.polar_inertia, self.diametral_inertia),
@@ -176,6 +197,12 @@ class GearOnShaft:
             oL, oR = g.half_offsets
             return (("L", left, self.z + oL), ("R", right, self.z + oR))
         return (("L", g, self.z),)
+
+    @property
+    def extent(self) -> tuple[float, float]:
+        """Axial extent of the toothed body (first to last face edge) [m]."""
+        zs = [(zc - 0.5 * h.face_width, zc + 0.5 * h.face_width) for _, h, zc in self.halves]
+        return min(a for a, _ in zs), max(b for _, b in zs)
 
 
 BEARING_KINDS = ("fixed", "floating")

@@ -3,7 +3,9 @@
 Shafts: geometrically exact beams (``ObjectBeamGeometricallyExact``) on ``NodeRigidBodyEP`` nodes along
 global z (node reference rotation maps the beam axis, local x, onto z). Gear halves: rigid bodies
 (``ObjectRigidBody``) on the shaft node at the half centre (annulus from the shaft/bore diameter to the
-reference diameter). Bearings: Cartesian spring-dampers (radial x, y and axial z) from the shaft node
+reference diameter); with ``GearOnShaft.attachment = 'face'`` the shaft under each half's face width is
+tied to it (RBE2 penalty: stiffened elements), with ``hub_diameter`` the gear body stiffens the shaft over
+the gear and joins the halves (:func:`shaft_sections`, shared with the linear formulation). Bearings: Cartesian spring-dampers (radial x, y and axial z) from the shaft node
 to ground or to a housing seat marker, plus a tilt spring for non-self-aligning bearings. Meshes: one
 ``ObjectGenericODE2`` per helix half-mesh (:class:`gearbox_mbs.contact.mesh_force.SlicedHalfMesh`). Drive: a
 PD speed controller on the drive shaft (:class:`gearbox_mbs.mbs.laws.SpeedDrive`); load: a torque on
@@ -15,7 +17,7 @@ the Coulomb friction of :class:`~gearbox_mbs.contact.mesh_force.SlicedHalfMesh` 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -26,7 +28,7 @@ from gearbox_mbs.geometry.involute import pair_geometry
 from gearbox_mbs.geometry.iso6336 import iso6336_stiffness
 from gearbox_mbs.geometry.slices import HelixSlices, normal_sign
 from gearbox_mbs.inputs.scenario import Scenario
-from gearbox_mbs.inputs.train import GearTrain
+from gearbox_mbs.inputs.train import FACE_TIE_FACTOR, GearTrain
 from gearbox_mbs.mbs.housing import add_housing
 from gearbox_mbs.mbs.laws import AxialTorque, CombinedLaw, SpeedDrive, TiltSpring
 from gearbox_mbs.mbs.shaft import nearest_node, node_positions, P_REF_Z, section_properties
@@ -168,6 +170,8 @@ def train_layout(train: GearTrain) -> TrainLayout:
         for g in train.gears:
             if g.shaft == sh.name:
                 req += [zc for _, _, zc in g.halves]
+                if g.attachment == "face" or g.hub_diameter is not None:
+                    req += [zc + e * 0.5 * h.face_width for _, h, zc in g.halves for e in (-1, 1)]
         if sh.name == train.drive_shaft:
             req.append(drive_z)
         req += [z for ls, z, _ in loads if ls == sh.name]
@@ -187,9 +191,30 @@ def train_layout(train: GearTrain) -> TrainLayout:
 
 
 def shaft_sections(train: GearTrain, shaft_name: str, z: np.ndarray) -> list:
-    """Section data (:func:`section_properties`) of each element between the nodes ``z`` [m]."""
+    """Section data (:func:`section_properties`) of each element between the nodes ``z`` [m], with the gear
+    attachment of :class:`~gearbox_mbs.inputs.train.GearOnShaft`: under a gear with ``hub_diameter`` the
+    stiffness of the shaft-and-hub section (its extra mass in the gap only), under a face-attached half
+    :data:`~gearbox_mbs.inputs.train.FACE_TIE_FACTOR` × the stiffness (and stiffness-proportional damping)."""
     sh = train.shaft(shaft_name)
-    return [section_properties(sh.segment_at(0.5 * (z[e] + z[e + 1])), sh) for e in range(len(z) - 1)]
+    gears = [g for g in train.gears if g.shaft == shaft_name]
+    out = []
+    for e in range(len(z) - 1):
+        zm = 0.5 * (z[e] + z[e + 1])
+        seg = sh.segment_at(zm)
+        sp = section_properties(seg, sh)
+        for g in gears:
+            lo, hi = g.extent
+            if not lo < zm < hi:
+                continue
+            under_face = [h for _, h, zc in g.halves if abs(zm - zc) < 0.5 * h.face_width]
+            if g.hub_diameter is not None and g.hub_diameter > seg.outer_diameter:
+                hub = section_properties(replace(seg, outer_diameter=g.hub_diameter), sh)
+                keep = ("mass_per_length", "inertia") if under_face else ()
+                sp = {**hub, **{k: sp[k] for k in keep}}
+            if under_face and g.attachment == "face":
+                sp = {**sp, "stiffness": FACE_TIE_FACTOR * sp["stiffness"], "damping": FACE_TIE_FACTOR * sp["damping"]}
+        out.append(sp)
+    return out
 
 
 def check_coast_friction(train: GearTrain, scenario: Scenario):

@@ -20,10 +20,13 @@ def spin_rate(L, p_ref, q, q_t) -> np.ndarray:
 
 
 def add_mesh_channels(out: dict, hm, ch: dict) -> None:
-    """The ``mesh_force*``, ``dte`` and ``contact_fraction`` channels of half-mesh ``hm`` from its law's
+    """The ``mesh_force*`` (normal force), ``friction_force``, ``contact_force``, ``dte`` and
+    ``contact_fraction`` channels of half-mesh ``hm`` from its law's
     :meth:`~gearbox_mbs.contact.mesh_force.SlicedHalfMesh.channels` output ``ch``."""
     key = f"{hm.pair}.{hm.half}"
     out[f"mesh_force.{key}"] = ch["force"]
+    out[f"friction_force.{key}"] = ch["friction"]
+    out[f"contact_force.{key}"] = ch["contact_force"]
     for k, ax in enumerate(AXES):
         out[f"mesh_force_{ax}.{key}"] = ch["force_vec"][:, k]
     out[f"dte.{key}"] = ch["dte"]
