@@ -32,6 +32,7 @@ from gearbox_mbs.catalog import load_scenario
 from gearbox_mbs.errors import check_bool, check_choice, check_int, check_real, ParameterError
 from gearbox_mbs.fem.housing import load_housing
 from gearbox_mbs.geometry.deviations import HalfDeviation
+from gearbox_mbs.mbs.housing import HOUSING_DAMPING_RATIO, with_damping
 from gearbox_mbs.io import (check_writable_folder, DamagedFileError, finite_json, FolderLock, load_npz,
                             remove_stale_temporaries, save_bytes_atomic, save_csv_atomic, save_figure_atomic)
 from gearbox_mbs.post import signal as sig
@@ -137,6 +138,8 @@ class StudySettings:
         housing walls). Stored resolved (None for the rigid housing), so runs of two elements never share a table.
     formulation : 'linear' (default: linear FE rotors + nonlinear meshes, condensed; validated against the
         nonlinear one in validation/linear_formulation.md) or 'nonlinear' (geometrically exact spinning beams)
+    housing_damping_ratio : modal damping ratio of every housing mode [-] (default
+        :data:`gearbox_mbs.mbs.housing.HOUSING_DAMPING_RATIO`, 2 %)
     t_end : simulated time [s]; None = the level's default (:data:`LEVEL_DEFAULTS`)
     steady_start : start of the steady-state window [s]; None = the level's default, at most t_end / 2;
         the window t_end − steady_start must be at least :data:`MIN_STEADY_S`
@@ -148,9 +151,12 @@ class StudySettings:
     steady_start: float | None = None
     housing_element: str | None = None
     formulation: str = "linear"
+    housing_damping_ratio: float = HOUSING_DAMPING_RATIO
 
     def __post_init__(self):
         check_choice("level", self.level, LEVELS)
+        object.__setattr__(self, "housing_damping_ratio", check_real(
+            "housing_damping_ratio", self.housing_damping_ratio, 0.0, 1.0, hi_open=True))
         check_choice("formulation", self.formulation, FORMULATIONS)
         check_choice("housing", self.housing, HOUSINGS)
         object.__setattr__(self, "housing_element", resolve_housing_element(self.housing, self.housing_element))
@@ -219,8 +225,12 @@ def run_case(name: str, settings: StudySettings, out_dir, quiet: bool = True) ->
     gb, sc = case_setup(name, settings.level)
     sc = sc.with_(t_end=settings.t_end, steady_start=settings.steady_start)
     t0 = time.perf_counter()
-    res = Simulation(gb, sc, housing=settings.housing, quiet=quiet, housing_element=settings.housing_element,
-                     formulation=settings.formulation).run()
+    housing = settings.housing
+    if housing != "rigid":      # the reduced housing with the study's modal damping
+        housing = with_damping(load_housing(housing, element=settings.housing_element), settings.housing_damping_ratio)
+    res = Simulation(gb, sc, housing=housing, quiet=quiet, formulation=settings.formulation).run()
+    res.metadata["housing"] = settings.housing
+    res.metadata["housing_damping_ratio"] = None if settings.housing == "rigid" else settings.housing_damping_ratio
     res.metadata["study"] = {"case": name, "script": CASES.get(name, "tilt_0p03deg"),
                              "settings": settings.describe()}
     res.save(results_path(out_dir, name))
@@ -232,7 +242,8 @@ def sweep_case(params: dict, seed: int) -> dict:
     """Runner for :func:`gearbox_mbs.workflows.sweep.run_sweep` (parallel study): one case, results into ``out_dir``."""
     s = StudySettings(level=params["level"], housing=params["housing"], t_end=params["t_end"],
                       steady_start=params["steady_start"], housing_element=params.get("housing_element"),
-                      formulation=params.get("formulation", "linear"))
+                      formulation=params.get("formulation", "linear"),
+                      housing_damping_ratio=params.get("housing_damping_ratio", HOUSING_DAMPING_RATIO))
     info = run_case(params["case"], s, params["out_dir"], quiet=True)
     if info["status"] != "ok":
         raise RuntimeError(f"case {params['case']} failed: {info['message']}")
@@ -255,8 +266,7 @@ def case_metrics(res) -> dict:
     line below GMF/2 and its gear-line label, 'unexplained' if none fits; lines whose amplitude in the second
     half of the window is < 0.7 of the first half's are start-up transients and skipped), ``lfall_{h}_hz`` /
     ``lfall_{h}_n`` / ``lfall_{h}_decay`` (the strongest line below GMF/2 of any kind and that ratio); ``axial_sum_n``; ``lr_phase_fout_deg`` (phase of
-    R against L at f_out); housing (NaN without one): ``hacc_gmf_ms2`` (largest single-axis amplitude at GMF
-    over the seat sensors), ``hacc_gmf_channel``, ``hacc_fout_ms2``.
+    R against L at f_out); housing (NaN without one): :func:`housing_metrics`.
     """
     md = res.metadata
     gmf = float(md["mesh_frequency_hz"])
@@ -325,18 +335,57 @@ def case_metrics(res) -> dict:
     out["axial_sum_n"] = out["axial_L_n"] + out["axial_R_n"]
     out["lr_phase_fout_deg"] = float(np.degrees(sig.cross_phase(xs["L"], xs["R"], fs, f_out))) \
         if len(xs["L"]) / fs >= 2.0 / f_out else math.nan
-    acc = sorted(k for k in res.channels if k.startswith("housing_acc."))
-    best, best_k, lf = math.nan, "", math.nan
-    for k in acc:
-        spec = sig.amplitude_spectrum(steady(k), fs)
-        a = spec.amplitude_at(gmf).amplitude
-        if not a <= best:
-            best, best_k = a, k
-        if f_out >= 2 * spec.df_hz:
-            a_lf = spec.amplitude_at(f_out, search_bins=1).amplitude
-            lf = a_lf if not a_lf <= lf else lf
-    out.update(hacc_gmf_ms2=best, hacc_gmf_channel=best_k, hacc_fout_ms2=lf)
+    out.update(housing_metrics(res, gmf, f_out, steady))
     out["status"] = res.status
+    return out
+
+
+#: the seat of the headline housing number: the seed's sensor is "vibration acceleration at the bearing seat",
+#: radial; we read it at the output seats along the line of action (the direction of the mesh force, and so of
+#: the dynamic bearing load that drives the seat); the louder of the two output seats is the headline
+HEADLINE_SEATS = ("seat-output-a", "seat-output-b")
+#: housing directions per seat: global x, y, z; ``loa`` = radial along the line of action (unit vector of the
+#: mean transverse mesh force), ``perp`` = radial perpendicular to it
+HOUSING_AXES = ("x", "y", "z", "loa", "perp")
+
+
+def line_of_action_direction(res) -> np.ndarray:
+    """(2,) unit vector in the x–y plane along the mean transverse mesh force on the gear (both halves) [-]."""
+    w = res.window()
+    v = np.array([sum(float(np.mean(res[f"mesh_force_{a}.{MESH}.{h}"][w])) for h in "LR") for a in "xy"])
+    n = float(np.hypot(*v))
+    return v / n if n > 0 else np.array([0.0, 1.0])
+
+
+def housing_metrics(res, gmf: float, f_out: float, steady) -> dict:
+    """Housing acceleration amplitudes [m/s²] at GMF and f_out for every seat sensor × direction of
+    :data:`HOUSING_AXES` (keys ``hacc.<seat>.<axis>.gmf`` / ``.fout``), the headline ``hacc_gmf_ms2`` (radial
+    along the line of action at the louder output seat, :data:`HEADLINE_SEATS`) with ``hacc_gmf_channel`` and
+    ``hacc_fout_ms2`` (same direction and seat), and ``hacc_max_gmf_ms2`` / ``hacc_max_channel`` (the loudest
+    seat × axis). NaN without a flexible housing."""
+    seats = sorted({k.split(".")[1] for k in res.channels if k.startswith("housing_acc.")})
+    out = dict(hacc_gmf_ms2=math.nan, hacc_gmf_channel="", hacc_fout_ms2=math.nan, hacc_max_gmf_ms2=math.nan,
+               hacc_max_channel="")
+    if not seats:
+        return out
+    fs = 1.0 / float(res.time[1] - res.time[0])
+    u = line_of_action_direction(res)
+    out["loa_angle_deg"] = float(np.degrees(np.arctan2(u[0], u[1])))    # from +y towards +x
+    for seat in seats:
+        a = {ax: steady(f"housing_acc.{seat}.{ax}") for ax in "xyz"}
+        a["loa"] = u[0] * a["x"] + u[1] * a["y"]
+        a["perp"] = -u[1] * a["x"] + u[0] * a["y"]
+        for ax in HOUSING_AXES:
+            spec = sig.amplitude_spectrum(a[ax], fs)
+            out[f"hacc.{seat}.{ax}.gmf"] = spec.amplitude_at(gmf).amplitude
+            out[f"hacc.{seat}.{ax}.fout"] = spec.amplitude_at(f_out, search_bins=1).amplitude \
+                if f_out >= 2 * spec.df_hz else math.nan
+    heads = [s for s in HEADLINE_SEATS if s in seats] or seats
+    head = max(heads, key=lambda s_: out[f"hacc.{s_}.loa.gmf"])
+    out.update(hacc_gmf_ms2=out[f"hacc.{head}.loa.gmf"], hacc_gmf_channel=f"{head}.loa",
+               hacc_fout_ms2=out[f"hacc.{head}.loa.fout"])
+    loud = max(((s_, ax) for s_ in seats for ax in "xyz"), key=lambda p: out[f"hacc.{p[0]}.{p[1]}.gmf"])
+    out.update(hacc_max_gmf_ms2=out[f"hacc.{loud[0]}.{loud[1]}.gmf"], hacc_max_channel=f"{loud[0]}.{loud[1]}")
     return out
 
 
@@ -376,7 +425,8 @@ REASONS = {
                       "ζ = 0.05, no profile relief, our own shaft/bearing data); model size and short window "
                       "of this run",
     "housing_gmf": "our housing is a generic box mesh with our own bearing seats, not the seed's 9,351-node "
-                   "casting, and the sensor is a seat node, not the seed's node 65181: the GMF transfer differs",
+                   "casting, its modes damped at the study's ζ (the seed states none), and the sensor is our "
+                   "output-seat node, not the seed's node 65181: the GMF transfer differs",
     "housing_none": "no flexible housing in this run (--housing rigid)",
     "crowning_force": "in our model the tilt and the eccentricity leave the GMF line within 1 % of the perfect "
                       "gears' (the 0.03° tilt opens the face ends by ±0.063 mm, far less than the ≈ 0.16 mm mean "
@@ -397,14 +447,15 @@ REASONS = {
 QUANTITIES = [  # (key, label, unit)
     ("gmf", "mesh frequency", "Hz"),
     ("mesh_force_gmf", "mesh force at GMF (larger half; L / R)", "N"),
-    ("housing_gmf", "housing acceleration at GMF (loudest seat axis)", "mm/s²"),
+    ("housing_gmf", "housing acceleration at GMF (radial along the line of action, output seat)", "mm/s²"),
+    ("housing_max_gmf", "loudest seat × axis: housing acceleration at GMF", "mm/s²"),
     ("crowning_force", "crowning reduction of the mesh force at GMF", "%"),
     ("crowning_housing", "crowning reduction of the housing acceleration at GMF", "%"),
     ("fout_line", "mesh force at the output shaft rotation f_out (L / R)", "N"),
     ("f2691_line", "mesh force at 26.91 Hz (L / R)", "N"),
     ("lf_line", "strongest steady mesh-force line below GMF/2 (half L)", "Hz"),
     ("lr_phase", "L/R phase of the low-frequency fluctuation at f_out", "°"),
-    ("housing_fout", "housing acceleration at f_out (loudest seat axis)", "mm/s²"),
+    ("housing_fout", "housing acceleration at f_out (radial along the line of action, output seat)", "mm/s²"),
     ("mean_ratio", "mean mesh force R / L", "-"),
     ("axial_sum", "mean axial force L + R (each half ≈ ±F sin β_b)", "N"),
 ]
@@ -471,6 +522,10 @@ def comparison_rows(metrics: dict, settings: StudySettings | None = None, rel_ag
             seed = SEED[("housing_gmf", case)]
             reason = "agrees within 10 %" if abs(a - seed) <= rel_agree * seed else REASONS["housing_gmf"]
         add("housing_gmf", case, a, reason=reason or "")
+    for case in CASES:
+        m = metrics.get(case, {})
+        add("housing_max_gmf", case, 1e3 * m.get("hacc_max_gmf_ms2", math.nan),
+            reason=REASONS["housing_none"] if no_housing else (m.get("hacc_max_channel", "") if m else None))
     for base, crowned in (("tilt", "crowning_tilt"), ("eccentricity", "crowning_eccentricity")):
         m0, m1 = metrics.get(base, {}), metrics.get(crowned, {})
         l0, l1 = _lr(m0, "gmf"), _lr(m1, "gmf")
@@ -550,74 +605,197 @@ def _housing_label(settings: StudySettings) -> str:
 
 
 def table_markdown(rows: list[dict], settings: StudySettings | None = None, wall: dict | None = None) -> str:
-    """The comparison table as Markdown (one line per row)."""
+    """The comparison table as Markdown: ours, ours L and ours R beside the seed; a reason longer than a short
+    phrase is written once below the table as a numbered note and referred to by its number."""
     lines = []
     if settings is not None:
-        lines.append(f"Study run: level `{settings.level}`, housing `{_housing_label(settings)}`, "
+        damp = "" if settings.housing == "rigid" else f", housing modes damped at ζ = {100 * settings.housing_damping_ratio:g} %"
+        lines.append(f"Study run: level `{settings.level}`, housing `{_housing_label(settings)}`{damp}, "
                      f"{settings.formulation} formulation, t_end {settings.t_end:g} s, steady-state window from "
                      f"{settings.steady_start:g} s.\n")
-    lines += ["| quantity | case | seed | ours | ours L / R | unit | reason where they differ |",
-              "|---|---|---|---|---|---|---|"]
+    lines += ["| quantity | case | seed | ours | ours L | ours R | unit | reason where they differ |",
+              "|---|---|---|---|---|---|---|---|"]
+    notes: dict[str, int] = {}
     for r in rows:
         nd = r["nd"]
         seed = _fmt(r["seed"], 2 if r["key"] in ("lf_line", "gmf") else (1 if r["unit"] in ("%", "°") else 0))
         if r["seed_note"] and r["seed_note"] != "not given":
             seed = r["seed_note"] if seed == "–" else f"{seed} ({r['seed_note']})"
         nd_lr = 0 if r["key"] == "mean_ratio" else nd
-        lr = "" if not any(math.isfinite(v) for v in (r["ours_L"], r["ours_R"])) else \
-            f"{_fmt(r['ours_L'], nd_lr)} / {_fmt(r['ours_R'], nd_lr)}"
-        lines.append(f"| {r['quantity']} | {r['case']} | {seed} | {_fmt(r['ours'], nd)} | {lr} | {r['unit']} | "
-                     f"{r['reason']} |")
+        has_lr = any(math.isfinite(v) for v in (r["ours_L"], r["ours_R"]))
+        lr = (_fmt(r["ours_L"], nd_lr), _fmt(r["ours_R"], nd_lr)) if has_lr else ("", "")
+        reason = r["reason"] or ""
+        if len(reason) > 70:
+            reason = f"note {notes.setdefault(reason, len(notes) + 1)}"
+        lines.append(f"| {r['quantity']} | {r['case']} | {seed} | {_fmt(r['ours'], nd)} | {lr[0]} | {lr[1]} | "
+                     f"{r['unit']} | {reason} |")
+    if notes:
+        lines.append("\nNotes:\n")
+        lines += [f"{i}. {text}" for text, i in notes.items()]
+    return "\n".join(lines) + "\n"
+
+
+def housing_table_rows(metrics: dict) -> list[dict]:
+    """Every seat × direction of :data:`HOUSING_AXES`: amplitude at GMF and at f_out [mm/s²] per case."""
+    rows = []
+    for case, m in metrics.items():
+        seats = sorted({k.split(".")[1] for k in m if k.startswith("hacc.")})
+        for seat in seats:
+            row = {"case": case, "seat": seat}
+            for ax in HOUSING_AXES:
+                row[f"{ax}_gmf_mm_s2"] = 1e3 * m[f"hacc.{seat}.{ax}.gmf"]
+                row[f"{ax}_fout_mm_s2"] = 1e3 * m[f"hacc.{seat}.{ax}.fout"]
+            rows.append(row)
+    return rows
+
+
+def housing_table_markdown(metrics: dict) -> str:
+    """The seat × direction table at GMF [mm/s²] (x, y, z global; loa = radial along the line of action,
+    perp = radial across it; the headline is loa at the louder output seat)."""
+    lines = ["| case | seat | x | y | z | radial, line of action | radial, across it |", "|---|---|---|---|---|---|---|"]
+    for r in housing_table_rows(metrics):
+        lines.append(f"| {r['case']} | {r['seat']} | " + " | ".join(f"{r[f'{ax}_gmf_mm_s2']:.0f}" for ax in HOUSING_AXES)
+                     + " |")
     return "\n".join(lines) + "\n"
 
 
 # ----------------------------------------------------------------------------------------------- figures
 def figure_gmf(metrics: dict, settings: StudySettings | None = None):
-    """Bars: mesh force at GMF per half (and housing acceleration at GMF) per case, the seed's as markers."""
+    """Mesh force at GMF per half (L and R each beside the seed's number) and the housing acceleration at GMF
+    (headline: radial along the line of action at the output seat; and the loudest seat × axis), log scale."""
     from matplotlib.figure import Figure
     cases = [c for c in CASES if c in metrics]
     x = np.arange(len(cases))
-    fig = Figure(figsize=(10, 7.5))
+    fig = Figure(figsize=(11, 8), layout="constrained")
     a1, a2 = fig.subplots(2, 1)
+    w = 0.27
     for i, h in enumerate("LR"):
-        a1.bar(x + (i - 0.5) * 0.35, [metrics[c][f"gmf_{h}_n"] / 1e3 for c in cases], 0.35, label=f"ours, half {h}")
-    a2.bar(x, [1e3 * metrics[c]["hacc_gmf_ms2"] for c in cases], 0.5, color="C2", label="ours, loudest seat axis")
-    s1 = [SEED.get(("mesh_force_gmf", c), np.nan) / 1e3 for c in cases]
-    s2 = [SEED.get(("housing_gmf", c), np.nan) for c in cases]
-    a1.plot(x, s1, "k*", ms=12, label="seed 002/003")
-    a2.plot(x, s2, "k*", ms=12, label="seed 002/003")
+        a1.bar(x + (i - 1) * w, [metrics[c][f"gmf_{h}_n"] / 1e3 for c in cases], w, label=f"ours, half {h}")
+    a1.bar(x + w, [SEED.get(("mesh_force_gmf", c), np.nan) / 1e3 for c in cases], w, color="k",
+           label="seed 002/003 (one value per case)")
+    a2.bar(x - w / 2, [1e3 * metrics[c]["hacc_gmf_ms2"] for c in cases], w, color="C2",
+           label="ours: radial along the line of action, output seat")
+    a2.bar(x + w / 2, [1e3 * metrics[c].get("hacc_max_gmf_ms2", np.nan) for c in cases], w, color="C4",
+           label="ours: loudest seat × axis")
+    a2.bar(x + 1.5 * w, [SEED.get(("housing_gmf", c), np.nan) for c in cases], w, color="k",
+           label="seed 002/003 (bearing seat, radial)")
     a1.set_ylabel("mesh force at GMF [kN]")
-    a2.set_ylabel("housing acc. at GMF [mm/s²]")
-    for a in (a1, a2):
-        a.set_xticks(x, cases, rotation=20)
-        a.legend(fontsize=8)
+    a2.set_ylabel("housing acceleration at GMF [mm/s²]")
+    a2.set_yscale("log")
+    vals = [b.get_height() for b in a2.patches if np.isfinite(b.get_height()) and b.get_height() > 0]
+    if vals:    # whole decades around every bar (a log axis would otherwise cut the short bars)
+        a2.set_ylim(10 ** math.floor(math.log10(min(vals)) - 0.3), 10 ** math.ceil(math.log10(max(vals)) + 0.2))
+    for a, fmt in ((a1, "{:.1f}"), (a2, "{:.0f}")):
+        for b in a.patches:
+            h = b.get_height()
+            if np.isfinite(h) and h > 0:
+                a.annotate(fmt.format(h), (b.get_x() + b.get_width() / 2, h), ha="center", va="bottom",
+                           fontsize=6, xytext=(0, 1), textcoords="offset points")
+        a.set_xticks(x, cases, rotation=15)
+        a.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.01, 1.0))
+        a.grid(axis="y", alpha=0.3, which="both")
     if settings is not None:
+        damp = "" if settings.housing == "rigid" else f", ζ_housing {100 * settings.housing_damping_ratio:g} %"
         fig.suptitle(f"seed 002/003 study — level {settings.level}, {settings.formulation} formulation, housing "
-                     f"{_housing_label(settings)}, t_end {settings.t_end:g} s")
+                     f"{_housing_label(settings)}{damp}, t_end {settings.t_end:g} s", fontsize=10)
     return fig
 
 
+def _steady(res, name):
+    fs = 1.0 / float(res.time[1] - res.time[0])
+    return sig.steady_window(res[name], fs, float(res.metadata["steady_start"]), t0_s=float(res.time[0])), fs
+
+
+def _mark(ax, f, label):
+    """A vertical line at f [Hz] labelled inside the axes (no clipped text on log or linear axes)."""
+    ax.axvline(f, color="k", ls=":", lw=1)
+    ax.text(f, 0.97, " " + label, fontsize=7, rotation=90, va="top", ha="right",
+            transform=ax.get_xaxis_transform())
+
+
 def figure_low_frequency(results: dict):
-    """Low-frequency mesh-force spectra (0 … 60 Hz) of both halves for perfect gears, tilt and eccentricity."""
+    """Mesh-force spectra 0 … 60 Hz of both halves for perfect gears, tilt and eccentricity (log amplitude)."""
     from matplotlib.figure import Figure
 
     names = [c for c in ("perfect", "tilt", "eccentricity") if c in results]
-    fig = Figure(figsize=(10, 3.2 * max(len(names), 1)))
-    axes = np.atleast_1d(fig.subplots(max(len(names), 1), 1))
+    fig = Figure(figsize=(10, 3.0 * max(len(names), 1)), layout="constrained")
+    axes = np.atleast_1d(fig.subplots(max(len(names), 1), 1, sharex=True))
     for ax, c in zip(axes, names):
         res = results[c]
-        fs = 1.0 / float(res.time[1] - res.time[0])
         md = res.metadata
         for h in "LR":
-            x = sig.steady_window(res[f"mesh_force.{MESH}.{h}"], fs, float(md["steady_start"]), t0_s=float(res.time[0]))
-            sig.spectrum_figure(sig.amplitude_spectrum(x, fs), unit="N", fmax_hz=60.0, ax=ax, label=f"half {h}")
+            x, fs = _steady(res, f"mesh_force.{MESH}.{h}")
+            sp = sig.amplitude_spectrum(x, fs)
+            k = sp.frequency_hz <= 60.0
+            ax.semilogy(sp.frequency_hz[k], np.maximum(sp.amplitude[k], 1e-6), lw=1, label=f"half {h}")
         f_out = abs(float(md["shaft_speed_ratios"]["output"])) * float(md["scenario"]["speed_rpm"]) / 60
-        for f, lbl in ((f_out, f"f_out {f_out:.2f} Hz"), (F_2691_HZ, "seed 26.91 Hz")):
-            ax.axvline(f, color="k", ls=":", lw=1)
-            ax.text(f, ax.get_ylim()[1] * 0.9, " " + lbl, fontsize=8)
-        ax.set_title(f"{c}: mesh force spectrum below 60 Hz", fontsize=10)
-        ax.legend(fontsize=8)
-    fig.tight_layout()
+        _mark(ax, f_out, f"f_out {f_out:.2f} Hz")
+        _mark(ax, F_2691_HZ, "seed 26.91 Hz")
+        ax.set_ylabel("amplitude [N]")
+        ax.set_title(f"{c}: mesh force spectrum, steady window", fontsize=9)
+        ax.legend(fontsize=8, loc="lower right")
+        ax.grid(alpha=0.3, which="both")
+    axes[-1].set_xlabel("frequency [Hz]")
+    return fig
+
+
+def figure_housing_spectrum(results: dict):
+    """Housing acceleration spectra 0 … 2.2 GMF (log amplitude) at every seat, radial along the line of action,
+    for perfect gears and the tilt; the seed's 1433 mm/s² at GMF as a star."""
+    from matplotlib.figure import Figure
+
+    names = [c for c in ("perfect", "tilt") if c in results]
+    fig = Figure(figsize=(10, 3.4 * max(len(names), 1)), layout="constrained")
+    axes = np.atleast_1d(fig.subplots(max(len(names), 1), 1, sharex=True))
+    for ax, c in zip(axes, names):
+        res = results[c]
+        gmf = float(res.metadata["mesh_frequency_hz"])
+        u = line_of_action_direction(res)
+        seats = sorted({k.split(".")[1] for k in res.channels if k.startswith("housing_acc.")})
+        for seat in seats:
+            ax_, fs = _steady(res, f"housing_acc.{seat}.x")
+            ay_, _ = _steady(res, f"housing_acc.{seat}.y")
+            sp = sig.amplitude_spectrum(u[0] * ax_ + u[1] * ay_, fs)
+            k = sp.frequency_hz <= 2.2 * gmf
+            ax.semilogy(sp.frequency_hz[k], np.maximum(1e3 * sp.amplitude[k], 1e-3), lw=0.9, label=seat)
+        seed = SEED.get(("housing_gmf", c))
+        if seed:
+            ax.plot([gmf], [seed], "k*", ms=11, label=f"seed {seed:.0f} mm/s²")
+        for n in (1, 2):
+            _mark(ax, n * gmf, f"{n}×GMF")
+        ax.set_ylabel("acceleration [mm/s²]")
+        ax.set_title(f"{c}: housing acceleration at the seats, radial along the line of action", fontsize=9)
+        ax.legend(fontsize=7, loc="lower right", ncol=2)
+        ax.grid(alpha=0.3, which="both")
+    axes[-1].set_xlabel("frequency [Hz]")
+    return fig
+
+
+def figure_mesh_force_time(results: dict):
+    """Mesh force of both halves against time for perfect gears and the tilt: the whole run (load ramp, the
+    start-up transient) and 0.2 s of the steady window (the 7.81 Hz modulation, the GMF ripple)."""
+    from matplotlib.figure import Figure
+
+    names = [c for c in ("perfect", "tilt") if c in results]
+    fig = Figure(figsize=(11, 3.2 * max(len(names), 1)), layout="constrained")
+    axes = np.atleast_2d(fig.subplots(max(len(names), 1), 2))
+    for row, c in zip(axes, names):
+        res = results[c]
+        t = np.asarray(res.time)
+        t0 = float(res.metadata["steady_start"])
+        z = (t >= t0) & (t <= t0 + 0.2)
+        for h in "LR":
+            f = np.asarray(res[f"mesh_force.{MESH}.{h}"]) / 1e3
+            row[0].plot(t, f, lw=0.6, label=f"half {h}")
+            row[1].plot(t[z], f[z], lw=0.8, label=f"half {h}")
+        row[0].axvspan(t0, t[-1], color="0.9", zorder=0, label="steady window")
+        row[0].set_title(f"{c}: mesh force, whole run", fontsize=9)
+        row[1].set_title(f"{c}: 0.2 s of the steady window", fontsize=9)
+        for a in row:
+            a.set_ylabel("mesh force [kN]")
+            a.set_xlabel("time [s]")
+            a.legend(fontsize=7, loc="lower right")
+            a.grid(alpha=0.3)
     return fig
 
 
@@ -642,13 +820,18 @@ def figure_tilt_sweep(metrics: dict):
 
 
 def write_figures(out_dir, metrics: dict, results: dict, settings: StudySettings | None = None) -> list[str]:
-    """``study_gmf.png``, ``study_low_frequency.png`` and (with the sweep cases) ``study_tilt_sweep.png``."""
+    """``study_gmf.png``, ``study_low_frequency.png``, ``study_mesh_force_time.png``, with a flexible housing
+    ``study_housing_spectrum.png``, and (with the sweep cases) ``study_tilt_sweep.png``."""
     out = Path(out_dir)
     paths = []
     if any(c in metrics for c in CASES):
         paths.append(save_figure_atomic(figure_gmf(metrics, settings), out / "study_gmf.png"))
     if any(c in results for c in ("perfect", "tilt", "eccentricity")):
         paths.append(save_figure_atomic(figure_low_frequency(results), out / "study_low_frequency.png"))
+    if any(c in results for c in ("perfect", "tilt")):
+        paths.append(save_figure_atomic(figure_mesh_force_time(results), out / "study_mesh_force_time.png"))
+        if any(k.startswith("housing_acc.") for c in ("perfect", "tilt") if c in results for k in results[c].channels):
+            paths.append(save_figure_atomic(figure_housing_spectrum(results), out / "study_housing_spectrum.png"))
     if sum(sweep_case_name(t) in metrics for t in SWEEP_TILTS_DEG) >= 2:
         paths.append(save_figure_atomic(figure_tilt_sweep(metrics), out / "study_tilt_sweep.png"))
     return [str(p) for p in paths]
@@ -743,6 +926,10 @@ def _run_study_locked(names, settings, out: Path, workers: int, quiet: bool, fig
     csv = save_csv_atomic(out / "study_table.csv", table_csv_rows(rows),
                           ["quantity", "case", "unit", "seed", "seed_note", "ours", "ours_L", "ours_R", "reason"])
     md = save_bytes_atomic(out / "study_table.md", table_markdown(rows, settings).encode())
+    hrows = housing_table_rows(metrics)
+    if hrows:
+        save_csv_atomic(out / "study_housing.csv", hrows, list(hrows[0]))
+        save_bytes_atomic(out / "study_housing.md", housing_table_markdown(metrics).encode())
     mrows = [{"case": n, **m} for n, m in metrics.items()]
     fields = ["case"] + sorted({k for m in metrics.values() for k in m})
     mcsv = save_csv_atomic(out / "study_metrics.csv", mrows, fields)
@@ -757,6 +944,7 @@ def _run_parallel(todo, settings: StudySettings, out: Path, workers: int, quiet:
                           "base": {"level": settings.level, "housing": settings.housing, "t_end": settings.t_end,
                                    "steady_start": settings.steady_start, "out_dir": str(out.resolve()),
                                    "formulation": settings.formulation,
+                                   "housing_damping_ratio": settings.housing_damping_ratio,
                                    **({"housing_element": settings.housing_element}
                                       if settings.housing_element is not None else {})},
                           "list": {"case": list(todo)}})
