@@ -15,7 +15,7 @@ from gearbox_mbs.cli.run import add_cache_dir_argument, add_formulation_argument
 
 #: library field → the option it comes from (errors name the option the user typed)
 _OPTIONS = {"cases": "--cases", "level": "--level", "housing": "--housing", "housing_element": "--housing-element",
-            "t_end": "--t-end"}
+            "t_end": "--t-end", "housing_damping_ratio": "--housing-damping"}
 
 
 def add_arguments(parser) -> None:
@@ -30,6 +30,8 @@ def add_arguments(parser) -> None:
     parser.add_argument("--housing-element", default=None, choices=["tet10", "tet4"],
                         help="finite element of the flexible housing (default tet10, quadratic; tet4 locks in "
                              "the housing walls: first mode ~2x too high, only for quick checks)")
+    parser.add_argument("--housing-damping", type=float, default=None, metavar="ZETA",
+                        help="modal damping ratio of every housing mode [-] (default 0.02; 1 %% = 0.01)")
     parser.add_argument("--cases", default="all",
                         help="comma-separated case names, 'all' (default) and/or 'tilt_sweep'")
     parser.add_argument("--t-end", type=float, default=None,
@@ -57,7 +59,9 @@ def run(args) -> int:
     try:
         expand_cases(args.cases)
         settings = StudySettings(level=args.level, housing=args.housing, t_end=args.t_end,
-                                 housing_element=element, formulation=args.formulation)
+                                 housing_element=element, formulation=args.formulation,
+                                 **({} if args.housing_damping is None else
+                                    {"housing_damping_ratio": args.housing_damping}))
     except ParameterError as err:
         option = _OPTIONS.get(err.field)
         if option is None:
