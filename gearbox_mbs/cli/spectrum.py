@@ -11,7 +11,9 @@ from gearbox_mbs.errors import ParameterError, check_int, check_real
 
 def add_arguments(p) -> None:
     p.add_argument("file", metavar="FILE", help="results .npz or measured .csv/.wav/.mat/.uff/.tdms")
-    p.add_argument("--channel", default=None, help="channel/column/variable name or index")
+    p.add_argument("--channel", default=None,
+                   help="channel/column/variable name or index; several as NAME,NAME,… (one analysis each; "
+                        "--json: a list under `channels`)")
     p.add_argument("--fs", type=float, default=None, metavar="HZ", help="sampling rate if the file has none")
     p.add_argument("--teeth", type=int, default=None, metavar="Z", help="teeth of the gear whose speed is given")
     p.add_argument("--speed-rpm", type=float, default=None, metavar="N", help="speed of that gear [rpm]")
@@ -52,6 +54,22 @@ def add_arguments(p) -> None:
                    help="tacho pulse channel of the same file (once per revolution of the --teeth shaft, or "
                         "--pulses-per-rev) for --orders")
     p.add_argument("--pulses-per-rev", type=int, default=1, metavar="P", help="tacho pulses per revolution")
+    p.add_argument("--speed-range", default=None, metavar="RPM_LO,RPM_HI",
+                   help="--orders without a speed or tacho channel: the --teeth shaft ran between these speeds "
+                        "(run-up/run-down); its speed profile is estimated from the --track-order line")
+    p.add_argument("--track-order", type=float, default=None, metavar="O",
+                   help="order of the --teeth shaft followed for --speed-range (default: its teeth, 1×GMF)")
+    p.add_argument("--welch", type=float, default=None, metavar="SEGMENT_S",
+                   help="also the Welch-averaged amplitude spectrum (RMS average of segments of SEGMENT_S s, "
+                        "--window, overlap --welch-overlap): its lines, labelled, and the PSD (--json: `welch`)")
+    p.add_argument("--welch-overlap", type=float, default=0.5, metavar="FRAC",
+                   help="overlap of the Welch segments, in [0, 1) (default 0.5)")
+    p.add_argument("--envelope-gmf", type=int, default=None, metavar="K",
+                   help="envelope spectrum of the band K×GMF ± --envelope-width/2 (--json: `envelope`)")
+    p.add_argument("--envelope-band", default=None, metavar="LO,HI",
+                   help="envelope spectrum of the band LO…HI [Hz] instead (--json: `envelope`)")
+    p.add_argument("--envelope-width", type=float, default=None, metavar="HZ",
+                   help="width of the --envelope-gmf band (default: one GMF, halfway to the neighbouring harmonics)")
     p.add_argument("--json", action="store_true", help="print one JSON object")
 
 
@@ -116,11 +134,16 @@ def line_table(t, x, gmf, shafts, *, fmax_hz=None, n_sidebands=3, n_shaft_harmon
 def analyse(path, *, channel=None, fs_hz=None, teeth=None, speed_rpm=None, mate_teeth=None, t_start_s=None,
             window="hann", n_peaks=20, threshold_db=50.0, fmax_hz=None, speed_tolerance_pct=2.0, label_tol_hz=None,
             speed_exact=False, n_sidebands=3, n_shaft_harmonics=6, orders=False, speed_channel=None,
-            tacho_channel=None, pulses_per_rev=1):
-    """Read, cut, transform, fit the gear lines and label → (signal, spectrum, peaks, result dict).
+            tacho_channel=None, pulses_per_rev=1, speed_range_rpm=None, track_order=None, welch_segment_s=None,
+            welch_overlap=0.5, envelope_gmf=None, envelope_band_hz=None, envelope_width_hz=None):
+    """Read, cut, transform, fit the gear lines and label → (signal, spectrum, peaks, result dict, Welch
+    spectrum or None).
 
     A nominal speed from the command line is refined from the data (±``speed_tolerance_pct`` [%]) unless
-    ``speed_exact``; a results file's own operating point is exact.
+    ``speed_exact``; a results file's own operating point is exact. ``speed_range_rpm`` ("LO,HI" or a pair
+    [rpm]) estimates the speed profile of a run-up for ``orders`` (without a ``--speed-rpm``, its middle is the
+    nominal speed, kept exact); ``welch_segment_s`` [s] adds the Welch block, ``envelope_gmf`` (K) or
+    ``envelope_band_hz`` ("LO,HI" or a pair [Hz]) the envelope block.
     """
     from gearbox_mbs.post import signal as sig
     from gearbox_mbs.post.field_data import read_signal
@@ -138,6 +161,13 @@ def analyse(path, *, channel=None, fs_hz=None, teeth=None, speed_rpm=None, mate_
         label_tol_hz = check_real("--label-tol", label_tol_hz, 0.0, lo_open=True, unit="Hz")
     n_sidebands = check_int("--sidebands", n_sidebands, 0, 20)
     n_shaft_harmonics = check_int("--shaft-harmonics", n_shaft_harmonics, 0, 100)
+    speed_range_rpm = pair_option("--speed-range", speed_range_rpm, "rpm")
+    range_notice = []
+    if speed_range_rpm is not None and speed_rpm is None and teeth is not None:
+        speed_rpm, speed_exact = 0.5 * sum(speed_range_rpm), True
+        range_notice = [f"no --speed-rpm: the middle of --speed-range, {speed_rpm:g} rpm, labels the time spectrum "
+                        "(a run-up has no one speed; its lines are read in --orders)"]
+    envelope_band_hz = pair_option("--envelope-band", envelope_band_hz, "Hz")
     gmf, shafts, speed_rpm, hints = operating_point(path, teeth, speed_rpm, mate_teeth)
     s = read_signal(path, channel=channel, fs_hz=fs_hz)
     if t_start_s is None:
@@ -147,7 +177,7 @@ def analyse(path, *, channel=None, fs_hz=None, teeth=None, speed_rpm=None, mate_
         t_start_s = check_real("--t-start", t_start_s, min(0.0, s.t0_s), t_last, unit="s")
     t, x = s.steady(t_start_s)
     spec = sig.amplitude_spectrum(x, s.fs_hz, window)
-    notices = list(s.notices)
+    notices = list(s.notices) + range_notice
     from_results = teeth is None and "mesh_frequency_hz" in hints
     gmf, shafts, speed_used, speed_info, more = running_speed(t, x, gmf, shafts, speed_rpm,
                                                               exact=speed_exact or from_results,
@@ -190,8 +220,21 @@ def analyse(path, *, channel=None, fs_hz=None, teeth=None, speed_rpm=None, mate_
     if orders:
         out_orders = order_analysis(path, s, x, fs_hz, gmf, shafts, speed_channel=speed_channel,
                                     tacho_channel=tacho_channel, pulses_per_rev=pulses_per_rev,
-                                    n_sidebands=n_sidebands, n_shaft_harmonics=n_shaft_harmonics)
+                                    n_sidebands=n_sidebands, n_shaft_harmonics=n_shaft_harmonics,
+                                    speed_range_rpm=speed_range_rpm, track_order=track_order)
         notices += out_orders.pop("notices")
+    welch_spec = None
+    if welch_segment_s is not None:
+        out_welch, welch_spec = welch_block(x, s.fs_hz, welch_segment_s, welch_overlap, window, gmf, shafts,
+                                            n_peaks=n_peaks, threshold_db=threshold_db, fmax_hz=fmax_hz,
+                                            label_tol_hz=label_tol_hz)
+        warnings += out_welch.pop("warnings")
+    if envelope_gmf is not None or envelope_band_hz is not None:
+        out_env = envelope_block(t, x, s.fs_hz, gmf, shafts_lab, harmonic=envelope_gmf, band_hz=envelope_band_hz,
+                                 width_hz=envelope_width_hz, window=window, n_peaks=n_peaks,
+                                 threshold_db=threshold_db, n_shaft_harmonics=n_shaft_harmonics,
+                                 label_tol_hz=label_tol_hz)
+        notices += out_env.pop("notices")
     out = {"file": str(path), "channel": s.name, "unit": s.unit, "fs_hz": s.fs_hz, "n_samples": int(x.size),
            "t_start_s": float(t_start_s), "window_s": x.size / s.fs_hz, "df_hz": spec.df_hz, "window": window,
            "mesh_frequency_hz": gmf, "shaft_frequencies_hz": shafts, "speed_rpm": speed_used, **speed_info,
@@ -200,21 +243,126 @@ def analyse(path, *, channel=None, fs_hz=None, teeth=None, speed_rpm=None, mate_
            "warnings": warnings, "notices": notices, "status": hints.get("status")}
     if orders:
         out["orders"] = out_orders
-    return s, spec, peaks, out
+    if welch_segment_s is not None:
+        out["welch"] = out_welch
+    if envelope_gmf is not None or envelope_band_hz is not None:
+        out["envelope"] = out_env
+    return s, spec, peaks, out, welch_spec
+
+
+def pair_option(option, value, unit) -> tuple[float, float] | None:
+    """``"LO,HI"`` (or a pair) → (LO, HI) with 0 < LO < HI, else a ParameterError naming ``option``."""
+    if value is None:
+        return None
+    valid = f"must be two numbers LO,HI with 0 < LO < HI [{unit}]"
+    try:
+        parts = [float(v) for v in (value.split(",") if isinstance(value, str) else value)]
+    except (TypeError, ValueError):
+        raise ParameterError(option, value, valid) from None
+    if len(parts) != 2 or not all(np.isfinite(parts)) or not 0 < parts[0] < parts[1]:
+        raise ParameterError(option, value, valid)
+    return parts[0], parts[1]
+
+
+def _row(p, shafts) -> dict:
+    r = {"frequency_hz": p.frequency_hz, "amplitude": p.amplitude, "label": p.label}
+    if "f1" in shafts:
+        r["order"] = p.frequency_hz / shafts["f1"]
+    return r
+
+
+def welch_block(x, fs_hz, segment_s, overlap, window, gmf, shafts, *, n_peaks=20, threshold_db=50.0, fmax_hz=None,
+                label_tol_hz=None) -> tuple[dict, object]:
+    """The ``welch`` block of ``spectrum --welch SEGMENT_S``: the Welch-averaged amplitude spectrum of ``x``
+    (:func:`gearbox_mbs.post.signal.welch_amplitude_spectrum`, segments of ``segment_s`` [s] overlapping by
+    ``overlap``), its largest lines labelled, and the PSD [unit²/Hz] → (dict, the averaged Spectrum)."""
+    from gearbox_mbs.post import signal as sig
+    seg = check_real("--welch", segment_s, 8 / fs_hz, x.size / fs_hz, unit="s (8 samples … the steady window)")
+    ov = check_real("--welch-overlap", overlap, 0.0, 1.0, hi_open=True)
+    spec, n_seg = sig.welch_amplitude_spectrum(x, fs_hz, segment_s=seg, window=window, overlap=ov)
+    f, psd = sig.welch_psd(x, fs_hz, nperseg=spec.n_samples, window=window, overlap=ov)
+    warnings = []
+    shafts_lab = shafts
+    if shafts and spec.df_hz > 0.5 * min(shafts.values()):
+        warnings.append(f"Welch resolution {spec.df_hz:.3g} Hz is too coarse for the shaft lines "
+                        f"({min(shafts.values()):.3g} Hz): only k×GMF is labelled in `welch`; use longer segments")
+        shafts_lab = {}
+    peaks = sig.find_peaks(spec, n_peaks=n_peaks, threshold_db=threshold_db, fmax_hz=fmax_hz)
+    if gmf is not None:
+        peaks = sig.label_peaks(peaks, gmf, shafts_lab, df_hz=spec.df_hz, tol_hz=label_tol_hz)
+    rows = []
+    for p in peaks:
+        r = _row(p, shafts)
+        r["psd"] = float(psd[p.bin])
+        rows.append(r)
+    w = spec._w
+    band = (f > 0) & (f <= (fmax_hz if fmax_hz is not None else f[-1]))
+    return {"segment_s": spec.n_samples / fs_hz, "n_per_segment": spec.n_samples, "overlap": ov,
+            "n_segments": n_seg, "window": window, "df_hz": spec.df_hz,
+            "enbw_hz": float(fs_hz * np.sum(w ** 2) / np.sum(w) ** 2), "psd_median": float(np.median(psd[band])),
+            "peaks": rows, "warnings": warnings}, spec
+
+
+def envelope_block(t, x, fs_hz, gmf, shafts, *, harmonic=None, band_hz=None, width_hz=None, window="hann",
+                   n_peaks=20, threshold_db=50.0, n_shaft_harmonics=6, label_tol_hz=None) -> dict:
+    """The ``envelope`` block: the envelope spectrum of the band ``harmonic``×GMF ± ``width_hz``/2 (default
+    width one GMF) or of ``band_hz`` = (LO, HI) [Hz] (:func:`gearbox_mbs.post.signal.envelope_signal`), its
+    largest lines labelled as shaft harmonics, and the least-squares line table of the shaft harmonics
+    1…``n_shaft_harmonics`` below half the band width (the modulations the band holds)."""
+    from gearbox_mbs.post import signal as sig
+    nyq = fs_hz / 2
+    if harmonic is not None:
+        if gmf is None:
+            raise ParameterError("--envelope-gmf", harmonic, "needs the gear (--teeth Z --speed-rpm N, or a results "
+                                                             "file); or give --envelope-band LO,HI")
+        k = check_int("--envelope-gmf", harmonic, 1)
+        bw = gmf if width_hz is None else check_real("--envelope-width", width_hz, 0.0, lo_open=True, unit="Hz")
+        lo, hi = k * gmf - bw / 2, k * gmf + bw / 2
+        if lo <= 0 or hi >= nyq:
+            raise ParameterError("--envelope-gmf", k, f"the band {lo:.6g} … {hi:.6g} Hz must lie in (0, {nyq:g}) Hz "
+                                                      "(below Nyquist): a lower K or a narrower --envelope-width")
+    else:
+        lo, hi = band_hz
+        if hi >= nyq:
+            raise ParameterError("--envelope-band", f"{lo:g},{hi:g}", f"must lie below Nyquist, {nyq:g} Hz")
+        k = None
+    centre, bw = 0.5 * (lo + hi), hi - lo
+    env = sig.envelope_signal(x, fs_hz, centre, bw)
+    spec = sig.amplitude_spectrum(env, fs_hz, window)
+    top = 0.5 * bw
+    peaks = sig.label_peaks(sig.find_peaks(spec, n_peaks=n_peaks, threshold_db=threshold_db, fmax_hz=top), None,
+                            shafts, df_hz=spec.df_hz, tol_hz=label_tol_hz, n_shaft_harmonics=n_shaft_harmonics)
+    lines, notes = [], []
+    if shafts and n_shaft_harmonics and min(shafts.values()) < min(top, 0.999 * nyq):
+        fit = sig.fit_gear_lines(t, env, None, shafts, fmax_hz=top, n_shaft_harmonics=n_shaft_harmonics,
+                                 window=window if window in sig.LINE_FIT_WINDOWS else "hann")
+        lines, notes = fit.rows(), [f"envelope: {n}" for n in fit.notes]
+        for r in lines:
+            if "f1" in shafts:
+                r["order"] = r["frequency_hz"] / shafts["f1"]
+    return {"band_hz": [lo, hi], "centre_hz": centre, "bandwidth_hz": bw, "gmf_harmonic": k, "window": window,
+            "df_hz": spec.df_hz, "envelope_mean": float(np.mean(env)), "peaks": [_row(p, shafts) for p in peaks],
+            "lines": lines, "notices": notes}
 
 
 def order_analysis(path, s, x, fs_arg, gmf, shafts, *, speed_channel=None, tacho_channel=None, pulses_per_rev=1,
-                   n_sidebands=3, n_shaft_harmonics=6) -> dict:
+                   n_sidebands=3, n_shaft_harmonics=6, speed_range_rpm=None, track_order=None) -> dict:
     """The ``orders`` block of ``spectrum --orders``: the steady window ``x`` of signal ``s`` resampled to the
-    angle of shaft f1 (speed profile from a speed channel [rad/s], a tacho channel, else the constant f1), its
-    gear lines fitted in orders, the time-synchronous average and the condition indicators of that shaft."""
+    angle of shaft f1 (speed profile from a speed channel [rad/s], a tacho channel, estimated from the
+    ``track_order`` line within ``speed_range_rpm`` = (LO, HI) [rpm] for a run-up without either, else the
+    constant f1), its gear lines fitted in orders, the time-synchronous average and the condition indicators of
+    that shaft."""
     from gearbox_mbs.post import signal as sig
     from gearbox_mbs.post.field_data import read_signal
     if gmf is None or "f1" not in shafts:
         raise ParameterError("--orders", True, "needs the gear (--teeth Z --speed-rpm N, or a results file)")
     if speed_channel is not None and tacho_channel is not None:
         raise ParameterError("--tacho-channel", tacho_channel, "give either --speed-channel or --tacho-channel")
+    if speed_range_rpm is not None and (speed_channel is not None or tacho_channel is not None):
+        raise ParameterError("--speed-range", f"{speed_range_rpm[0]:g},{speed_range_rpm[1]:g}",
+                             "estimates the speed without a channel: give either it or --speed-channel/--tacho-channel")
     teeth = int(round(gmf / shafts["f1"]))
+    extra, notices = {}, []
     n0 = s.values.size - x.size
 
     def steady_part(name, option):
@@ -228,6 +376,22 @@ def order_analysis(path, s, x, fs_arg, gmf, shafts, *, speed_channel=None, tacho
         speed = sig.speed_from_tacho(steady_part(tacho_channel, "--tacho-channel"), s.fs_hz,
                                      pulses_per_rev=check_int("--pulses-per-rev", pulses_per_rev, 1))
         source = f"tacho {tacho_channel}"
+    elif speed_range_rpm is not None:
+        order = float(teeth) if track_order is None else check_real("--track-order", track_order, 0.0, lo_open=True)
+        lo, hi = speed_range_rpm[0] / 60.0, speed_range_rpm[1] / 60.0
+        if order * hi >= 0.5 * s.fs_hz:
+            raise ParameterError("--speed-range", f"{speed_range_rpm[0]:g},{speed_range_rpm[1]:g}",
+                                 f"puts order {order:g} at {order * hi:.6g} Hz, above Nyquist ({s.fs_hz / 2:g} Hz): "
+                                 "a lower --track-order")
+        # the nearest other line: a sideband of f1 (1 order) or of another shaft (its order)
+        sep = min([1.0, *(v / shafts["f1"] for k, v in shafts.items() if k != "f1")])
+        prof = sig.estimate_speed_profile(x, s.fs_hz, order, (lo, hi), separation_orders=sep)
+        speed = prof.speed_hz
+        source = f"estimated from the order-{order:g} line (no tacho)"
+        extra = {"speed_rpm_min": 60 * float(np.min(speed)), "speed_rpm_max": 60 * float(np.max(speed)),
+                 "speed_rpm_start": 60 * float(speed[0]), "speed_rpm_end": 60 * float(speed[-1]),
+                 "tracked_order": order, "tracked_line_snr_db": prof.line_snr_db}
+        notices += list(prof.notes)
     else:
         speed, source = shafts["f1"], "running speed (constant)"
     ang, xa, spr = sig.angular_resample(x, s.fs_hz, speed)
@@ -240,9 +404,9 @@ def order_analysis(path, s, x, fs_arg, gmf, shafts, *, speed_channel=None, tacho
         rows.append(r)
     tsa, n_rev = sig.time_synchronous_average(xa, spr)
     ci = sig.condition_indicators(tsa, teeth)
-    return {"speed_profile": source, "samples_per_rev": spr, "n_revolutions": n_rev, "teeth": teeth,
+    return {"speed_profile": source, **extra, "samples_per_rev": spr, "n_revolutions": n_rev, "teeth": teeth,
             "lines": rows, "tsa_rms": float(np.sqrt(np.mean((tsa - tsa.mean()) ** 2))), "fm0": ci.fm0,
-            "fm4": ci.fm4, "na4": ci.na4, "m6a": ci.m6a, "m8a": ci.m8a, "ser": ci.ser, "notices": list(fit.notes)}
+            "fm4": ci.fm4, "na4": ci.na4, "m6a": ci.m6a, "m8a": ci.m8a, "ser": ci.ser, "notices": notices + list(fit.notes)}
 
 
 def _check_window(window) -> None:
@@ -255,49 +419,118 @@ def _check_window(window) -> None:
                              f"e.g. hann, flattop, boxcar, hamming, blackmanharris (scipy: {err})") from None
 
 
-def run(args) -> int:
-    from gearbox_mbs.io import check_output_paths
-    check_output_paths(**{"--plot": args.plot, "--waterfall": args.waterfall})
+def channel_list(path, channel) -> list:
+    """``--channel``: one name/index, or several as ``NAME,NAME,…`` (a name that itself holds a comma is taken
+    whole) → list of channel selectors (``[None]`` for the file's default)."""
+    if channel is None or "," not in str(channel):
+        return [channel]
+    from gearbox_mbs.post.field_data import channel_names
+    names = channel_names(path)
+    if str(channel).lower() in {n.lower() for n in names}:
+        return [channel]
+    parts = [c.strip() for c in str(channel).split(",")]
+    if any(not c for c in parts) or len(set(parts)) != len(parts):
+        raise ParameterError("--channel", channel, "a list of channels is NAME,NAME,… with no empty or repeated name")
+    return parts
+
+
+def _check_options(args) -> None:
+    """Options that only set another one, or exclude each other: one line naming the option, before any work."""
     if args.segment is not None and not args.waterfall:      # would be ignored silently
         raise ParameterError("--segment", args.segment, "only sets the waterfall: give --waterfall FILE.png too")
     if args.speed_channel is not None and not (args.waterfall or args.orders):
         raise ParameterError("--speed-channel", args.speed_channel,
                              "only sets the waterfall or the order analysis: give --waterfall FILE.png or --orders")
-    for option, value in (("--tacho-channel", args.tacho_channel), ("--pulses-per-rev", args.pulses_per_rev)):
+    for option, value in (("--tacho-channel", args.tacho_channel), ("--pulses-per-rev", args.pulses_per_rev),
+                          ("--speed-range", args.speed_range)):
         if value not in (None, 1) and not args.orders:
             raise ParameterError(option, value, "only sets the order analysis: give --orders too")
-    from gearbox_mbs.post import signal as sig
-    s, spec, peaks, out = analyse(args.file, channel=args.channel, fs_hz=args.fs, teeth=args.teeth,
-                                  speed_rpm=args.speed_rpm, mate_teeth=args.mate_teeth, t_start_s=args.t_start,
-                                  window=args.window, n_peaks=args.n_peaks, threshold_db=args.threshold_db,
-                                  fmax_hz=args.fmax, speed_tolerance_pct=args.speed_tolerance,
-                                  label_tol_hz=args.label_tol, speed_exact=args.speed_exact,
-                                  n_sidebands=args.sidebands, n_shaft_harmonics=args.shaft_harmonics,
-                                  orders=args.orders, speed_channel=args.speed_channel,
-                                  tacho_channel=args.tacho_channel, pulses_per_rev=args.pulses_per_rev)
+    if args.track_order is not None and args.speed_range is None:
+        raise ParameterError("--track-order", args.track_order, "only sets --speed-range: give --speed-range "
+                                                                "RPM_LO,RPM_HI too")
+    if args.welch_overlap != 0.5 and args.welch is None:
+        raise ParameterError("--welch-overlap", args.welch_overlap, "only sets --welch: give --welch SEGMENT_S too")
+    if args.envelope_gmf is not None and args.envelope_band is not None:
+        raise ParameterError("--envelope-band", args.envelope_band, "give either --envelope-gmf K or --envelope-band LO,HI")
+    if args.envelope_width is not None and args.envelope_gmf is None:
+        raise ParameterError("--envelope-width", args.envelope_width, "only sets --envelope-gmf: give --envelope-gmf K too")
+
+
+def run(args) -> int:
+    from gearbox_mbs.io import check_output_paths
+    check_output_paths(**{"--plot": args.plot, "--waterfall": args.waterfall})
+    _check_options(args)
+    channels = channel_list(args.file, args.channel)
+    if len(channels) > 1 and args.waterfall:
+        raise ParameterError("--waterfall", args.waterfall, f"takes one channel ({len(channels)} given in --channel)")
+    results = [analyse(args.file, channel=c, fs_hz=args.fs, teeth=args.teeth, speed_rpm=args.speed_rpm,
+                       mate_teeth=args.mate_teeth, t_start_s=args.t_start, window=args.window, n_peaks=args.n_peaks,
+                       threshold_db=args.threshold_db, fmax_hz=args.fmax, speed_tolerance_pct=args.speed_tolerance,
+                       label_tol_hz=args.label_tol, speed_exact=args.speed_exact, n_sidebands=args.sidebands,
+                       n_shaft_harmonics=args.shaft_harmonics, orders=args.orders, speed_channel=args.speed_channel,
+                       tacho_channel=args.tacho_channel, pulses_per_rev=args.pulses_per_rev,
+                       speed_range_rpm=args.speed_range, track_order=args.track_order, welch_segment_s=args.welch,
+                       welch_overlap=args.welch_overlap, envelope_gmf=args.envelope_gmf,
+                       envelope_band_hz=args.envelope_band, envelope_width_hz=args.envelope_width)
+               for c in channels]
     # the waterfall's options (--segment, --speed-channel) are checked before any figure is written
-    waterfall = _waterfall_figure(args, s) if args.waterfall else None
+    waterfall = _waterfall_figure(args, results[0][0]) if args.waterfall else None
     if args.plot:
-        from gearbox_mbs.io import save_figure_atomic
-        import matplotlib
-        matplotlib.use("Agg")
-        import matplotlib.pyplot as plt
-        marks = [(r["frequency_hz"], r["label"]) for r in out["lines"] if not r["below_floor"]]
-        fig = sig.spectrum_figure(spec, peaks, unit=s.unit, title=f"{s.name} ({args.file})", fmax_hz=args.fmax,
-                                  db=not args.linear, lines=marks)
-        save_figure_atomic(fig, args.plot)
-        plt.close(fig)
-        out["plot"] = str(args.plot)
+        _write_plot(args, results)
+        for r in results:
+            r[3]["plot"] = str(args.plot)
     if waterfall is not None:
         import matplotlib.pyplot as plt
         from gearbox_mbs.io import save_figure_atomic
         save_figure_atomic(waterfall, args.waterfall)
         plt.close(waterfall)
-        out["waterfall"] = str(args.waterfall)
+        results[0][3]["waterfall"] = str(args.waterfall)
     if args.json:
         from gearbox_mbs.cli import emit_json
-        emit_json(out)
+        if len(results) == 1:
+            emit_json(results[0][3])
+        else:
+            top = {"file": str(args.file), "channel_names": [r[3]["channel"] for r in results],
+                   "channels": [r[3] for r in results]}
+            if args.plot:
+                top["plot"] = str(args.plot)
+            emit_json(top)
         return 0
+    for i, (s, spec, peaks, out, _) in enumerate(results):
+        if i:
+            print()
+        _print_text(args, s, spec, peaks, out)
+    if args.plot:
+        print(f"figure: {args.plot}")
+    return 0
+
+
+def _write_plot(args, results) -> None:
+    """The spectrum figure: one panel per channel, the Welch average (--welch) drawn over the spectrum."""
+    from gearbox_mbs.io import save_figure_atomic
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from gearbox_mbs.post import signal as sig
+    fig, axes = plt.subplots(len(results), 1, figsize=(10, 4.8 * len(results)), squeeze=False)
+    for ax, (s, spec, peaks, out, welch_spec) in zip(axes[:, 0], results):
+        marks = [(r["frequency_hz"], r["label"]) for r in out["lines"] if not r["below_floor"]]
+        sig.spectrum_figure(spec, peaks, unit=s.unit, title=f"{s.name} ({args.file})", fmax_hz=args.fmax,
+                            db=not args.linear, lines=marks, ax=ax, label="spectrum" if welch_spec is not None else None)
+        if welch_spec is not None:
+            a = welch_spec.amplitude
+            ax.plot(welch_spec.frequency_hz, 20 * np.log10(np.maximum(a, 1e-300)) if not args.linear else a, lw=0.9,
+                    label=f"Welch average, {out['welch']['n_segments']} × {out['welch']['segment_s']:.3g} s "
+                          f"({100 * out['welch']['overlap']:g} % overlap)")
+            ax.legend(loc="upper right", fontsize=8)
+    fig.tight_layout()
+    save_figure_atomic(fig, args.plot)
+    plt.close(fig)
+
+
+def _print_text(args, s, spec, peaks, out) -> None:
+    """The human-readable tables of one channel."""
+    from gearbox_mbs.post import signal as sig
     unit = f" [{s.unit}]" if s.unit else ""
     print(f"{out['file']}: channel {s.name!r}, fs = {s.fs_hz:g} Hz, window {out['window_s']:.4g} s "
           f"(Δf = {spec.df_hz:.4g} Hz, {args.window})")
@@ -331,9 +564,22 @@ def run(args) -> int:
         print("largest lines the gear lines do not explain:")
         for r in out["unlabelled_peaks"]:
             print(f"{'-':>16} {r['frequency_hz']:15.4f} {r['amplitude']:18.6g}")
-    if args.plot:
-        print(f"figure: {args.plot}")
-    return 0
+    if "welch" in out:
+        w = out["welch"]
+        print(f"Welch average: {w['n_segments']} segments of {w['segment_s']:.4g} s, {100 * w['overlap']:g} % overlap "
+              f"(Δf = {w['df_hz']:.4g} Hz, median PSD {w['psd_median']:.3g}{' ' + s.unit + '²' if s.unit else ''}/Hz):")
+        for r in w["peaks"]:
+            print(f"{r['frequency_hz']:15.4f} {r['amplitude']:18.6g}  {r['label'] or '-'}")
+    if "envelope" in out:
+        e = out["envelope"]
+        band = f"{e['band_hz'][0]:.6g} … {e['band_hz'][1]:.6g} Hz"
+        print(f"envelope spectrum of {band}" + (f" ({e['gmf_harmonic']}×GMF)" if e["gmf_harmonic"] else "") + ":")
+        for r in e["peaks"]:
+            print(f"{r['frequency_hz']:15.4f} {r['amplitude']:18.6g}  {r['label'] or '-'}")
+    if "orders" in out:
+        o = out["orders"]
+        print(f"orders ({o['speed_profile']}, {o['n_revolutions']} revolutions): FM0 {o['fm0']:.4g}, FM4 {o['fm4']:.4g}, "
+              f"NA4 {o['na4']:.4g}, M6A {o['m6a']:.4g}, M8A {o['m8a']:.4g}, SER {o['ser']:.4g}")
 
 
 def _waterfall_figure(args, s):

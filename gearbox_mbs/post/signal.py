@@ -7,6 +7,7 @@ Everything here works on a uniformly sampled 1-D signal ``x`` [unit of the signa
 - :func:`amplitude_spectrum` — one-sided *amplitude* spectrum: a pure sine of amplitude A reads A at its
   bin (window coherent gain corrected), phases referenced to the first sample;
 - :func:`welch_psd` — one-sided power spectral density [unit²/Hz] (its integral is the variance);
+  :func:`welch_amplitude_spectrum` — the RMS average of segment amplitude spectra (a sine reads A);
 - :func:`find_peaks` — spectral lines with frequency and amplitude refined between bins (exact for one
   tone with the window used, whatever the window);
 - :func:`gear_lines` / :func:`label_peaks` — explain lines as ``1xGMF``, ``2xGMF``, ``1xGMF+1xf1``,
@@ -18,7 +19,7 @@ Everything here works on a uniformly sampled 1-D signal ``x`` [unit of the signa
 - :func:`order_axis`, :func:`waterfall`, :func:`order_track` — orders and run-up (STFT) analysis;
 - :func:`speed_from_tacho`, :func:`estimate_speed_profile` (run-up without a tacho), :func:`angular_resample`, :func:`order_spectrum`,
   :func:`time_synchronous_average`, :func:`condition_indicators` (FM0, FM4, NA4, M6A, M8A, SER),
-  :func:`envelope_spectrum` — the order domain.
+  :func:`envelope_signal`, :func:`envelope_spectrum` — the order domain.
 """
 
 from __future__ import annotations
@@ -39,12 +40,12 @@ from gearbox_mbs.errors import ParameterError, check_int, check_real
 
 __all__ = [
     "Spectrum", "Peak", "GearLine", "Waterfall",
-    "steady_window", "amplitude_spectrum", "welch_psd", "find_peaks", "refine_peak", "refine_line_frequency",
+    "steady_window", "amplitude_spectrum", "welch_psd", "welch_amplitude_spectrum", "find_peaks", "refine_peak", "refine_line_frequency",
     "gear_lines", "noise_floor", "significant_peaks", "FLOOR_MARGIN_DB",
     "label_frequency", "label_peaks", "phase_at", "cross_phase", "LineFit", "LINE_FIT_WINDOWS", "fit_lines",
     "fit_gear_lines", "SpeedEstimate", "estimate_speed", "line_component", "order_axis", "waterfall", "order_track",
     "speed_from_tacho", "SpeedProfile", "estimate_speed_profile", "angular_resample", "order_spectrum", "time_synchronous_average", "ConditionIndicators",
-    "condition_indicators", "normalised_moment", "envelope_spectrum", "annotate_lines", "spectrum_figure",
+    "condition_indicators", "normalised_moment", "envelope_signal", "envelope_spectrum", "annotate_lines", "spectrum_figure",
 ]
 
 
@@ -241,6 +242,46 @@ def welch_psd(x, fs_hz: float, *, segment_s: float | None = None, nperseg: int |
     return f, p
 
 
+def welch_amplitude_spectrum(x, fs_hz: float, *, segment_s: float | None = None, nperseg: int | None = None,
+                             window: str = "hann", overlap: float = 0.5) -> tuple[Spectrum, int]:
+    """Welch-averaged *amplitude* spectrum: the RMS average of the amplitude spectra of overlapping segments
+    (each detrended and windowed as :func:`amplitude_spectrum`) → (spectrum, number of segments).
+
+    A stationary sine of amplitude A on a bin reads A (the ratios of neighbouring bins are those of one
+    segment, so :func:`find_peaks` refines it between bins too); the noise of a bin reads its RMS with its
+    scatter reduced by ≈ √(number of segments) — at the price of the resolution 1/segment. The phases are 0
+    (not defined for an average). Segments as :func:`welch_psd` (the last partial one dropped).
+
+    Parameters
+    ----------
+    x : array [unit]
+    fs_hz : float [Hz]
+    segment_s : float [s], optional
+        Segment length (alternative to ``nperseg``); default a quarter of the record.
+    nperseg : int, optional
+        Segment length [samples].
+    window : str
+        scipy.signal window name.
+    overlap : float [-]
+        Segment overlap fraction in [0, 1).
+    """
+    x = _as_signal(x)
+    fs = check_real("fs_hz", fs_hz, 0.0, lo_open=True, unit="Hz")
+    ov = check_real("overlap", overlap, 0.0, 1.0, hi_open=True)
+    if nperseg is None:
+        nperseg = int(round(check_real("segment_s", segment_s, 0.0, lo_open=True, unit="s") * fs)) \
+            if segment_s is not None else max(8, x.size // 4)
+    nperseg = check_int("nperseg", nperseg, 8, x.size)
+    hop = nperseg - int(ov * nperseg)
+    w = _window(window, nperseg)
+    segs = np.lib.stride_tricks.sliding_window_view(x, nperseg)[::hop]
+    segs = scipy.signal.detrend(segs, axis=1, type="constant")
+    amp = _one_sided_amplitude(scipy.fft.rfft(segs * w, axis=1), w)
+    avg = np.sqrt(np.mean(amp ** 2, axis=0))
+    f = scipy.fft.rfftfreq(nperseg, 1.0 / fs)
+    return Spectrum(f, avg, np.zeros_like(avg), str(window), fs, nperseg, None, w), int(segs.shape[0])
+
+
 # -------------------------------------------------------------------------------------------------- peaks
 @dataclass(frozen=True)
 class Peak:
@@ -271,10 +312,48 @@ class Peak:
                 "phase_rad": self.phase_rad}
 
 
+def _cosine_sum_coefficients(w: np.ndarray):
+    """The coefficients a_m of ``w`` if it is one of the periodic cosine-sum windows of LINE_FIT_WINDOWS
+    (w_n = Σ_m (−1)^m a_m cos(2π m n/N)), else None."""
+    n = w.size
+    idx = np.unique([0, 1, n // 3, n // 2, n - 1])
+    for coef in LINE_FIT_WINDOWS.values():
+        ref = sum((-1) ** m * a * np.cos(2 * np.pi * m * idx / n) for m, a in enumerate(coef))
+        if float(np.max(np.abs(w[idx] - ref))) <= 1e-12:
+            return coef
+    return None
+
+
+def _dirichlet_scalar(d: float, n: int) -> complex:
+    """S(d) = Σ_{j<n} e^{−2πi d j/n} for one real offset (as :func:`_dirichlet`)."""
+    r = round(d)
+    num = math.sin(math.pi * (d - r)) * (1.0 if r % 2 == 0 else -1.0)
+    q = d / n
+    ratio = n * math.cos(math.pi * d) / math.cos(math.pi * q) if abs(q - round(q)) < 1e-12 else num / math.sin(math.pi * q)
+    return ratio * complex(math.cos(math.pi * d * (n - 1) / n), -math.sin(math.pi * d * (n - 1) / n))
+
+
+def _kernel_function(w: np.ndarray):
+    """d ↦ W(d) = Σ w_n e^{-2πi d n/N} / Σ w, the normalised window transform at an offset of d bins; closed
+    form for the cosine-sum windows (Σ_m (−1)^m a_m/2 [S(d − m) + S(d + m)] / (a_0 N), S the Dirichlet sum),
+    the direct sum for any other."""
+    coef = _cosine_sum_coefficients(w)
+    n = w.size
+    if coef is not None:
+        def closed(d: float) -> complex:
+            tot = coef[0] * _dirichlet_scalar(d, n)
+            for m in range(1, len(coef)):
+                tot += (-1) ** m * 0.5 * coef[m] * (_dirichlet_scalar(d - m, n) + _dirichlet_scalar(d + m, n))
+            return tot / (coef[0] * n)
+        return closed
+    j = np.arange(n)
+    sw = float(np.sum(w))
+    return lambda d: complex(np.sum(w * np.exp(-2j * np.pi * d * j / n)) / sw)
+
+
 def _kernel(w: np.ndarray, d: float) -> complex:
     """Normalised window transform W(d) = Σ w_n e^{-2πi d n/N} / Σ w at an offset of d bins."""
-    n = np.arange(w.size)
-    return complex(np.sum(w * np.exp(-2j * np.pi * d * n / w.size)) / np.sum(w))
+    return _kernel_function(w)(d)
 
 
 def refine_peak(spec: Spectrum, k: int) -> Peak:
@@ -290,18 +369,18 @@ def refine_peak(spec: Spectrum, k: int) -> Peak:
     left, right = amp[k - 1], amp[k + 1]
     sgn = 1.0 if right >= left else -1.0
     ratio = (right if sgn > 0 else left) / amp[k] if amp[k] > 0 else 0.0
-    w = spec._w
-    r0 = abs(_kernel(w, 1.0))           # ratio for a tone exactly on bin k
+    kern = _kernel_function(spec._w)
+    r0 = abs(kern(1.0))           # ratio for a tone exactly on bin k
     if ratio <= r0 + 1e-12:
         d = 0.0
     elif ratio >= 1.0:
         d = 0.5
     else:
         def g(dd):
-            return abs(_kernel(w, 1.0 - dd)) / max(abs(_kernel(w, dd)), 1e-300) - ratio
+            return abs(kern(1.0 - dd)) / max(abs(kern(dd)), 1e-300) - ratio
         d = scipy.optimize.brentq(g, 0.0, 0.5, xtol=1e-10)
     d *= sgn
-    W = _kernel(w, d)
+    W = kern(d)
     a = float(amp[k] / abs(W))
     # X_k = (A/2) e^{iφ} conj(W(d))  ⇒  φ = arg X_k + arg W(d)
     ph = float(np.angle(np.exp(1j * (spec.phase_rad[k] + np.angle(W)))))
@@ -1776,10 +1855,10 @@ def condition_indicators(tsa, teeth: int, *, n_shaft: int = 3, n_sidebands_ser: 
                                normalised_moment(difference, 6), normalised_moment(difference, 8))
 
 
-def envelope_spectrum(x, fs_hz: float, centre_hz: float, bandwidth_hz: float, window: str = "hann") -> Spectrum:
-    """Amplitude spectrum of the envelope of the band ``centre_hz`` ± ``bandwidth_hz``/2 [Hz] (e.g. around a
-    GMF harmonic): ideal band-pass in the frequency domain, the magnitude of the analytic signal (Hilbert), its
-    mean removed. An amplitude modulation A(1 + μ cos 2πf t) of a carrier in the band reads A·μ at f."""
+def envelope_signal(x, fs_hz: float, centre_hz: float, bandwidth_hz: float) -> np.ndarray:
+    """Envelope [unit] of the band ``centre_hz`` ± ``bandwidth_hz``/2 [Hz] of ``x``: ideal band-pass in the
+    frequency domain, the magnitude of the analytic signal (Hilbert). A(1 + μ cos 2πf t) cos 2πf_c t with its
+    sidebands in the band gives A(1 + μ cos 2πf t)."""
     x = _as_signal(x)
     fs = check_real("fs_hz", fs_hz, 0.0, lo_open=True, unit="Hz")
     fc = check_real("centre_hz", centre_hz, 0.0, fs / 2, lo_open=True, hi_open=True, unit="Hz")
@@ -1787,8 +1866,14 @@ def envelope_spectrum(x, fs_hz: float, centre_hz: float, bandwidth_hz: float, wi
     X = scipy.fft.fft(x - x.mean())
     f = scipy.fft.fftfreq(x.size, 1.0 / fs)
     X[(f < fc - bw / 2) | (f > fc + bw / 2)] = 0.0        # keep positive frequencies of the band: analytic
-    env = np.abs(2.0 * scipy.fft.ifft(X))
-    return amplitude_spectrum(env, fs, window)
+    return np.abs(2.0 * scipy.fft.ifft(X))
+
+
+def envelope_spectrum(x, fs_hz: float, centre_hz: float, bandwidth_hz: float, window: str = "hann") -> Spectrum:
+    """Amplitude spectrum of the envelope of the band ``centre_hz`` ± ``bandwidth_hz``/2 [Hz] (e.g. around a
+    GMF harmonic): :func:`envelope_signal`, its mean removed. An amplitude modulation A(1 + μ cos 2πf t) of a
+    carrier in the band reads A·μ at f."""
+    return amplitude_spectrum(envelope_signal(x, fs_hz, centre_hz, bandwidth_hz), fs_hz, window)
 
 
 # ------------------------------------------------------------------------------------------------- figure
