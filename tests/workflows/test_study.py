@@ -10,6 +10,7 @@ import csv
 import json
 import math
 
+import numpy as np
 import pytest
 
 from gearbox_mbs.workflows import study
@@ -185,3 +186,42 @@ def test_tilt_rocks_the_two_halves_in_opposition_at_the_output_shaft_frequency(t
     m = _metrics(tmp_path, "tilt")
     assert abs(abs(m["lr_phase_fout_deg"]) - 180.0) < 15.0
     assert min(m["fout_L_n"], m["fout_R_n"]) > 100.0   # a real line, not leakage (perfect gears: ~1 N)
+
+
+def test_housing_headline_is_the_radial_line_of_action_component_at_the_louder_output_seat():
+    """Synthetic record (no simulation): mean transverse mesh force along u = (sin 22°, cos 22°) and seat
+    accelerations with known GMF amplitudes per axis. The headline equals the analytic projection
+    |A_x u_x + A_y u_y| of the louder output seat (in-phase x and y: amplitudes add), the 'perp' direction
+    |−A_x u_y + A_y u_x|, the loudest seat × axis is the input seat's z; every seat × axis is in the table."""
+    from gearbox_mbs.post.results import Results
+
+    fs, gmf = 5000.0, 250.0
+    t = np.arange(0.0, 1.2, 1.0 / fs)
+    g = np.sin(2 * np.pi * gmf * t)
+    ang = math.radians(22.0)
+    u = np.array([math.sin(ang), math.cos(ang)])
+    ch = {f"mesh_force_{a}.{study.MESH}.{h}": np.full(t.size, 7e5 * c) + 1e3 * g for h in "LR"
+          for a, c in (("x", u[0]), ("y", u[1]), ("z", 0.0))}
+    amps = {"seat-input-fixed": (0.2, 0.3, 9.0), "seat-output-a": (1.0, 2.0, 0.1), "seat-output-b": (0.5, 0.4, 0.2)}
+    for seat, (ax, ay, az) in amps.items():
+        ch.update({f"housing_acc.{seat}.x": ax * g, f"housing_acc.{seat}.y": ay * g, f"housing_acc.{seat}.z": az * g})
+    res = Results(time=t, channels=ch, metadata={"steady_start": 0.2})
+    m = study.housing_metrics(res, gmf, 7.8125, lambda k: res[k][res.window()])
+    assert m["loa_angle_deg"] == pytest.approx(22.0, abs=1e-6)
+    want = amps["seat-output-a"][0] * u[0] + amps["seat-output-a"][1] * u[1]
+    assert m["hacc_gmf_channel"] == "seat-output-a.loa"
+    assert m["hacc_gmf_ms2"] == pytest.approx(want, rel=1e-3)
+    assert m["hacc.seat-output-a.perp.gmf"] == pytest.approx(abs(-1.0 * u[1] + 2.0 * u[0]), rel=1e-3)
+    assert m["hacc_max_channel"] == "seat-input-fixed.z" and m["hacc_max_gmf_ms2"] == pytest.approx(9.0, rel=1e-3)
+    rows = study.housing_table_rows({"tilt": m})
+    assert {r["seat"] for r in rows} == set(amps)
+    assert all(f"{a}_gmf_mm_s2" in r for r in rows for a in study.HOUSING_AXES)
+
+
+def test_housing_damping_is_a_validated_study_setting():
+    from gearbox_mbs.errors import ParameterError
+    from gearbox_mbs.mbs.housing import HOUSING_DAMPING_RATIO
+    assert StudySettings().housing_damping_ratio == HOUSING_DAMPING_RATIO == 0.02
+    assert StudySettings(housing_damping_ratio=0.01).describe()["housing_damping_ratio"] == 0.01
+    with pytest.raises(ParameterError, match="housing_damping_ratio"):
+        StudySettings(housing_damping_ratio=1.0)
