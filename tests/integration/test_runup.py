@@ -74,8 +74,8 @@ def test_runup_gmf_order_cut_matches_the_harmonic_sweep_at_600_rpm():
     """A short run-up 550 → 650 rpm at the full scenario's sweep rate (200 rpm/s) after a 0.5 s hold (the load
     transient decays), coarse model, rigid housing, linear formulation, 80 steps per mesh period, trapezoidal rule: the 1× and 2×GMF order cuts of the mesh force at the slice nearest 600 rpm within 5 %
     of the harmonic sweep (an independent method: periodic linearisation about the loaded static path, no time
-    integration). Measured on the whole run-up (validation/runup.md): +0.6 / +0.8 % at 602 rpm; no slice
-    loses contact there and no lightly damped mode crosses 1× or 2×GMF within ±40 rpm of 600 rpm."""
+    integration). Measured: +0.7 / +1.6 % at 601 rpm (the whole run-up, validation/runup.md: +0.6 / +0.8 % at
+    602 rpm); no slice loses contact there and no mode crosses 1× or 2×GMF within ±40 rpm of 600 rpm."""
     from gearbox_mbs.frequency.harmonic import harmonic_sweep
     from gearbox_mbs.frequency.linearisation import linear_model, loaded_state
     from gearbox_mbs.simulation import Simulation
