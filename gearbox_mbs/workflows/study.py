@@ -772,28 +772,38 @@ def figure_housing_spectrum(results: dict):
 
 
 def figure_mesh_force_time(results: dict):
-    """Mesh force of both halves against time for perfect gears and the tilt: the whole run (load ramp, the
-    start-up transient) and 0.2 s of the steady window (the 7.81 Hz modulation, the GMF ripple)."""
+    """Mesh force of both halves against time for perfect gears and the tilt, three panels per case: the whole
+    run (the load ramp), its mean over one mesh period in the steady window (the start-up transient, the
+    7.81 Hz modulation of the tilt, L against R), and five mesh periods (the GMF ripple of each half)."""
     from matplotlib.figure import Figure
 
     names = [c for c in ("perfect", "tilt") if c in results]
-    fig = Figure(figsize=(11, 3.2 * max(len(names), 1)), layout="constrained")
-    axes = np.atleast_2d(fig.subplots(max(len(names), 1), 2))
+    fig = Figure(figsize=(15, 3.2 * max(len(names), 1)), layout="constrained")
+    axes = np.atleast_2d(fig.subplots(max(len(names), 1), 3))
     for row, c in zip(axes, names):
         res = results[c]
         t = np.asarray(res.time)
         t0 = float(res.metadata["steady_start"])
-        z = (t >= t0) & (t <= t0 + 0.2)
-        for h in "LR":
+        gmf = float(res.metadata["mesh_frequency_hz"])
+        n_per = max(int(round(1.0 / (gmf * float(t[1] - t[0])))), 1)
+        w = t >= t0
+        z = (t >= t0) & (t <= t0 + 5.0 / gmf)
+        for i, h in enumerate("LR"):
             f = np.asarray(res[f"mesh_force.{MESH}.{h}"]) / 1e3
-            row[0].plot(t, f, lw=0.6, label=f"half {h}")
-            row[1].plot(t[z], f[z], lw=0.8, label=f"half {h}")
-        row[0].axvspan(t0, t[-1], color="0.9", zorder=0, label="steady window")
-        row[0].set_title(f"{c}: mesh force, whole run", fontsize=9)
-        row[1].set_title(f"{c}: 0.2 s of the steady window", fontsize=9)
+            row[0].plot(t, f, lw=0.4, color=f"C{i}", label=f"half {h}")
+            mean = np.convolve(f[w], np.ones(n_per) / n_per, mode="valid")
+            row[1].plot(t[w][n_per // 2:n_per // 2 + mean.size], mean, lw=1.0, color=f"C{i}", label=f"half {h}")
+            row[2].plot(1e3 * (t[z] - t0), f[z], lw=1.0, color=f"C{i}", label=f"half {h}")
+        row[0].axvspan(t0, t[-1], color="0.93", zorder=0, label="steady window")
+        row[0].set_title(f"{c}: whole run", fontsize=9)
+        row[1].set_title(f"{c}: steady window, mean over one mesh period", fontsize=9)
+        row[2].set_title(f"{c}: five mesh periods from {t0:g} s", fontsize=9)
+        row[0].set_xlabel("time [s]")
+        row[1].set_xlabel("time [s]")
+        row[2].set_xlabel(f"time after {t0:g} s [ms]")
         for a in row:
             a.set_ylabel("mesh force [kN]")
-            a.set_xlabel("time [s]")
+            a.ticklabel_format(axis="y", useOffset=False)
             a.legend(fontsize=7, loc="lower right")
             a.grid(alpha=0.3)
     return fig
