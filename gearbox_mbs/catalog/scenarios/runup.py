@@ -7,15 +7,18 @@ default) and an order-tracked waterfall (:mod:`gearbox_mbs.post.order_tracking`)
 sweep (:mod:`gearbox_mbs.frequency.harmonic`); write-up: validation/runup.md.
 
 Levels (as :mod:`~gearbox_mbs.catalog.scenarios.baseline`): ``"full"`` and ``"coarse"`` the run-up above on the
-seed / 20-21-element shafts (40 steps per mesh period at 900 rpm: 66 000 steps; coarse ≈ 1–2 min on this
-machine's linear formulation); ``"test"`` the test-suite model (8/8 elements, 6 slices, numpy mesh path) with
-the same speeds in a 0.25 s ramp after a 0.05 s load ramp (0.3 s, ≈ 4 500 steps, seconds).
+seed / 20-21-element shafts (40 steps per mesh period at 900 rpm: 66 000 steps; coarse, linear formulation,
+rigid housing: ≈ 2 min on 2 shared cores); ``"test"`` the test-suite model (8/8 elements, 6 slices, numpy mesh
+path) with the same speeds in a 0.25 s ramp after a 0.03 s load ramp and a 0.05 s hold (0.3 s, 4 500 steps,
+≈ 10 s).
 
 Usage::
 
     gearbox-mbs run runup [--level test|coarse|full] [--out runup.npz]
     python -m gearbox_mbs.catalog.scenarios.runup [--level coarse] [--out runup.npz] [--plot runup.png]
         [--channel mesh_force.pinion-gear.L]      # runs it and writes the order waterfall beside the results
+    python -m gearbox_mbs.catalog.scenarios.runup --results runup.npz --harmonic --plot runup.png
+        # an earlier run's waterfall beside the harmonic speed sweep (rigid housing), with a Markdown table
 """
 
 from __future__ import annotations
@@ -65,7 +68,7 @@ class RunUpScenario(Scenario):
     def __post_init__(self):
         super().__post_init__()
         check_real("speed_start_rpm", self.speed_start_rpm, 0.0, self.speed_rpm, lo_open=True, unit="1/min")
-        check_real("speed_hold_s", self.speed_hold_s, 0.0, self.t_end, unit="s")
+        check_real("speed_hold_s", self.speed_hold_s, 0.0, 1e3, unit="s")
 
     def drive_reference(self, t: float) -> tuple[float, float]:
         """Reference angle [rad] and speed [rad/s] of the drive shaft at ``t`` [s] (``speed_ramp_s`` = 0: the
