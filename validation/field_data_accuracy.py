@@ -1,6 +1,6 @@
 """Accuracy of the least-squares line fit, the speed estimate and the order domain on synthetic records:
 prints the figures quoted in validation/signal.md (line fit vs the whole-period DFT) and
-validation/field_data.md (speed, line table, AM/FM, run-up).
+validation/field_data.md (speed, line table, AM/FM, run-up with and without a tacho, M6A/M8A).
 
 Run: PYTHONPATH=. python validation/field_data_accuracy.py
 """
@@ -84,7 +84,47 @@ def run_up():
     print(f"time spectrum, largest bin near the mesh line: {tspec.amplitude[(tspec.frequency_hz > 190) & (tspec.frequency_hz < 310)].max():.4f}")
 
 
+def run_up_without_tacho():
+    fs, z = 20000.0, 25
+    t = np.arange(int(fs * 6.0)) / fs
+    f = 8.0 + (4.0 / 6.0) * t
+    th = 8.0 * t + (2.0 / 6.0) * t ** 2
+    lines = {z: 1.0, 2 * z: 0.3, z - 1: 0.1, z + 1: 0.08, 1: 0.2, z * 25 / 32: 0.1}
+    print("\n## run-up 8 → 12 Hz in 6 s without a tacho: speed profile from the order-25 line (ridge + phase "
+          "demodulation)")
+    print("noise σ | ridge speed error [%] | speed error [%] (max over every sample) | worst order error [%] "
+          "(orders 25, 50, 24, 26, 1) | same with the true speed [%]")
+    for noise in (0.0, 0.02, 0.1, 0.3):
+        x = sum(a * np.cos(2 * np.pi * o * th + 0.1 * o) for o, a in lines.items()) \
+            + np.random.default_rng(2).normal(0.0, noise, t.size)
+        sp = sig.estimate_speed_profile(x, fs, z, (7.0, 13.0), separation_orders=25 / 32)
+        ridge = np.max(np.abs(sp.ridge_speed_hz / np.interp(sp.ridge_time_s, t, f) - 1))
+        worst = []
+        for speed in (sp.speed_hz, f):
+            _, xa, spr = sig.angular_resample(x, fs, speed)
+            spec = sig.order_spectrum(xa, spr)
+            worst.append(max(abs(spec.amplitude_at(o, search_bins=0).amplitude / lines[o] - 1)
+                             for o in (z, 2 * z, z - 1, z + 1, 1)))
+        print(f"{noise:7.2f} | {100 * ridge:.1e} | {100 * np.max(np.abs(sp.speed_hz / f - 1)):.1e} | "
+              f"{100 * worst[0]:.3f} | {100 * worst[1]:.3f}")
+
+
+def moments():
+    spr, z = 32768, 25
+    th = np.arange(spr) / spr
+    print("\n## M6A / M8A of the difference signal: K equal sines at orders 5·9^j (closed form) and Gaussian noise")
+    for k in (1, 2, 4):
+        d = sum(0.2 * np.cos(2 * np.pi * 5 * 9 ** j * th + 0.3 * j) for j in range(k))
+        ci = sig.condition_indicators(np.cos(2 * np.pi * z * th) + d, z)
+        print(f"K = {k}: M6A {ci.m6a:.12g} (closed form {15 - 22.5 / k + 10 / k ** 2:.12g}), "
+              f"M8A {ci.m8a:.12g} ({105 - 315 / k + 358.75 / k ** 2 - 144.375 / k ** 3:.12g})")
+    ci = sig.condition_indicators(np.random.default_rng(1).normal(0.0, 1.0, 2 ** 20), z)
+    print(f"Gaussian, 2^20 samples: FM4 {ci.fm4:.4f} (3), M6A {ci.m6a:.3f} (15 ± 0.08), M8A {ci.m8a:.2f} (105 ± 1.3)")
+
+
 if __name__ == "__main__":
     line_fit_vs_dft()
     speed_and_lines()
     run_up()
+    run_up_without_tacho()
+    moments()

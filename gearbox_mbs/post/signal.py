@@ -1540,10 +1540,28 @@ class SpeedProfile:
     notes: tuple = ()
 
 
-def _ridge(amp: np.ndarray, lo: int, hi: int, max_jump: int) -> np.ndarray:
-    """Bin per slice (rows of ``amp``) of the path through bins lo…hi that maximises Σ log amplitude with at
-    most ``max_jump`` bins between neighbouring slices (dynamic programming)."""
-    la = np.log(np.maximum(amp[:, lo:hi + 1], 1e-300))
+def _harmonic_score(amp: np.ndarray, lo: int, hi: int, harmonics: int) -> np.ndarray:
+    """Score of the bins lo…hi of every slice (rows of ``amp``) as the tracked line: Σ_h log(max(A(h·k), floor))/h
+    over its harmonics h = 1…``harmonics`` (A(h·k) the largest bin within ±h/2 of h·k, floor the slice's median
+    bin), so that neither the line's own harmonic (at twice the speed) nor its sub-harmonic scores as high."""
+    n_bins = amp.shape[1]
+    floor = np.maximum(np.median(amp[:, 1:], axis=1, keepdims=True), 1e-300)
+    ks = np.arange(lo, hi + 1)
+    score = np.zeros((amp.shape[0], ks.size))
+    for h in range(1, harmonics + 1):
+        off = np.arange(-(h // 2), h // 2 + 1)
+        idx = h * ks[:, None] + off[None, :]
+        inside = np.all(idx < n_bins, axis=1)
+        a = np.max(amp[:, np.minimum(idx, n_bins - 1)], axis=2)
+        a = np.where(inside[None, :], a, floor)
+        score += np.log(np.maximum(a, floor)) / h
+    return score
+
+
+def _ridge(score: np.ndarray, lo: int, max_jump: int) -> np.ndarray:
+    """Bin per slice (rows of ``score``, whose columns are the bins lo, lo + 1, …) of the path that maximises the
+    summed score with at most ``max_jump`` bins between neighbouring slices (dynamic programming)."""
+    la = score
     n_s, n_b = la.shape
     score = la[0].copy()
     back = np.zeros((n_s, n_b), dtype=int)
@@ -1579,17 +1597,22 @@ def _lowpass(z: np.ndarray, fs: float, sigma_hz: float) -> np.ndarray:
 
 def estimate_speed_profile(x, fs_hz: float, order: float, speed_range_hz: tuple[float, float], *,
                            segment_s: float | None = None, separation_orders: float = 0.5, iterations: int = 3,
-                           t0_s: float = 0.0) -> SpeedProfile:
+                           harmonics: int = 3, t0_s: float = 0.0) -> SpeedProfile:
     """The speed profile of a run-up/run-down without a tacho, from one order line of the signal itself.
 
     1. short-time spectra (Hann, 7/8 overlap): the line of order ``order`` is followed through the slices as
-       the ridge of largest summed log amplitude within order × ``speed_range_hz``, refined between bins
-       (Gaussian interpolation) → a first speed profile, interpolated to every sample;
+       the ridge within order × ``speed_range_hz`` of the largest summed score — log amplitude of the line and,
+       weighted 1/h, of its harmonics h ≤ ``harmonics`` (no lock on 2×GMF at twice the speed) — with a bounded
+       step between slices, refined between bins (Gaussian interpolation; the power centroid where the line
+       sweeps over ≥ 6 bins within a slice), smoothed by a local quadratic regression → a first speed profile;
     2. phase demodulation (as Bonnardot, Badaoui, Randall, Danière & Guillet, MSSP 19 (2005) 766–785): the
        signal is shifted by exp(−2πi·order·θ(t)) with the current angle θ, low-passed (Gaussian, σ = 1/5 of
        the distance ``separation_orders`` × the lowest speed to the nearest other line), and the phase left is
        the angle error × 2π·order; θ is corrected and the step repeated ``iterations`` times. The speed is
        dθ/dt.
+
+    Within ≈ 1/(2πσ) of the record's ends the profile rests on the extrapolated end slices: a steady ramp is
+    exact there too, a curved profile less so (validation/field_data.md).
 
     Parameters
     ----------
@@ -1607,6 +1630,8 @@ def estimate_speed_profile(x, fs_hz: float, order: float, speed_range_hz: tuple[
         order if lower).
     iterations : int
         Phase-demodulation steps.
+    harmonics : int
+        Harmonics of the tracked line in the ridge score (1: the line alone).
     t0_s : float [s]
         Time of the first sample (for ``ridge_time_s``).
     """
@@ -1636,12 +1661,26 @@ def estimate_speed_profile(x, fs_hz: float, order: float, speed_range_hz: tuple[
     hop_s = wf.time_s[1] - wf.time_s[0] if wf.time_s.size > 1 else T
     # the steepest sweep allowed: the whole range in a tenth of the record, 3 bins at least
     jump = max(3, int(np.ceil(o * (hi - lo) / df * hop_s / (0.1 * T))))
-    path = _ridge(wf.amplitude, k_lo, k_hi, jump)
+    path = _ridge(_harmonic_score(wf.amplitude, k_lo, k_hi, check_int("harmonics", harmonics, 1, 10)), k_lo, jump)
     rows = np.arange(path.size)
+    # onto the line's own largest bin (the harmonics' score may favour a neighbour by one bin)
+    near = wf.amplitude[rows[:, None], np.clip(path[:, None] + np.array([-1, 0, 1]), 1, wf.frequency_hz.size - 2)]
+    path = np.clip(path + np.argmax(near, axis=1) - 1, 1, wf.frequency_hz.size - 2)
     la = np.log(np.maximum(wf.amplitude[rows[:, None], path[:, None] + np.array([-1, 0, 1])], 1e-300))
     den = la[:, 0] - 2 * la[:, 1] + la[:, 2]
     d = np.where(den < 0, 0.5 * (la[:, 0] - la[:, 2]) / np.where(den < 0, den, -1.0), 0.0)
     ridge_hz = (path + np.clip(d, -0.5, 0.5)) * df / o
+    # where the line sweeps over ≥ 6 bins within a slice its spectrum is a rippled plateau: the power centroid of
+    # the plateau (± half the sweep + 3 bins) is the window-weighted mean of the instantaneous frequency, exact
+    # for a linear sweep alone (time–frequency moment identity; sidebands either side, swept alike, nearly cancel)
+    if path.size > 2:
+        sweep = np.abs(np.gradient(ridge_hz, hop_s)) * o * seg / df          # [bins per slice]
+        n_bins = wf.frequency_hz.size
+        for i in np.flatnonzero(sweep >= 6.0):
+            half = int(np.ceil(0.5 * sweep[i])) + 3
+            kk = np.arange(max(1, path[i] - half), min(n_bins - 1, path[i] + half + 1))
+            pw = wf.amplitude[i, kk] ** 2
+            ridge_hz[i] = float(np.sum(kk * pw) / np.sum(pw)) * df / o
     noise = np.array([noise_floor(Spectrum(wf.frequency_hz, a, a, "hann", fs, wf._w.size, None, wf._w), kk * df, 60)
                       for a, kk in zip(wf.amplitude, path)])
     snr = float(np.median(20 * np.log10(wf.amplitude[rows, path] / noise)))
@@ -1652,21 +1691,23 @@ def estimate_speed_profile(x, fs_hz: float, order: float, speed_range_hz: tuple[
     t = np.arange(x.size) / fs
     tc = wf.time_s
     sigma = 0.2 * sep * lo                  # [Hz] low-pass of the demodulation
-    # the ridge smoothed to the band the demodulation corrects (local linear regression with a Gaussian kernel of
-    # 1/(2πσ): no bias at the ends for a steady ramp), then interpolated; beyond the first/last slice centre the
-    # end slopes run on
-    if tc.size > 1:
+    # the ridge smoothed to the band the demodulation corrects (local quadratic regression with a Gaussian kernel
+    # of 1/(2πσ): no bias at the ends for a steady ramp or a constant acceleration of the speed), interpolated;
+    # beyond the first/last slice centre the local quadratic of the end slice runs on
+    if tc.size > 3:
         tau = 1.0 / (2 * np.pi * sigma)
-        w = np.exp(-0.5 * ((tc[:, None] - tc[None, :]) / tau) ** 2)
-        sw, st, sf = w.sum(1), w @ tc, w @ ridge_hz
-        stt, stf = w @ tc ** 2, w @ (tc * ridge_hz)
-        slope = (sw * stf - st * sf) / np.where(sw * stt - st ** 2 > 0, sw * stt - st ** 2, np.inf)
-        smooth = (sf - slope * st) / sw + slope * tc
-        f_hat = np.interp(t, tc, smooth)
-        f_hat[t < tc[0]] = smooth[0] + slope[0] * (t[t < tc[0]] - tc[0])
-        f_hat[t > tc[-1]] = smooth[-1] + slope[-1] * (t[t > tc[-1]] - tc[-1])
+        coef = np.empty((tc.size, 3))
+        for j in range(tc.size):
+            u = tc - tc[j]
+            sw = np.sqrt(np.exp(-0.5 * (u / tau) ** 2))
+            coef[j] = np.linalg.lstsq(sw[:, None] * np.stack([np.ones_like(u), u, u ** 2], axis=1), sw * ridge_hz,
+                                      rcond=None)[0]
+        f_hat = np.interp(t, tc, coef[:, 0])
+        for m, j in ((t < tc[0], 0), (t > tc[-1], -1)):
+            u = t[m] - tc[j]
+            f_hat[m] = coef[j, 0] + coef[j, 1] * u + coef[j, 2] * u ** 2
     else:
-        f_hat = np.full(x.size, ridge_hz[0])
+        f_hat = np.interp(t, tc, ridge_hz)
     if np.min(f_hat) <= 0:
         f_hat = np.maximum(f_hat, 0.5 * lo)
     theta = np.concatenate([[0.0], np.cumsum(0.5 * (f_hat[1:] + f_hat[:-1]) / fs)])

@@ -76,6 +76,30 @@ def test_speed_profile_of_a_run_up_without_tacho_from_its_mesh_line():
         sig.estimate_speed_profile(x, FS, Z, (7.0, 500.0))
 
 
+def test_speed_profile_of_an_accelerating_run_up_does_not_lock_on_the_stronger_2x_mesh_line():
+    # the speed rises 5 → 7.5 Hz as f(t) = 5 + 2.5 (t/8)² (analytic, independent) but the band given is wide,
+    # 4–16 Hz: order 25 × that band holds 2×GMF all the time, and 2×GMF (1.0) is stronger than 1×GMF (0.5) —
+    # a ridge of the line alone reads twice the speed (harmonics=1: 100 % off). Scored with its harmonics the
+    # ridge stays on order 25: away from the record's ends (5 % each side, the extrapolated edge zone of
+    # ≈ 1/(2πσ)) the speed is within 0.05 %, at the ends within 0.5 %, and the orders within 0.5 %
+    fs = 10000.0
+    t = np.arange(int(fs * 8.0)) / fs
+    f = 5.0 + 2.5 * (t / 8.0) ** 2
+    th = 5.0 * t + 2.5 * t ** 3 / (3 * 64.0)
+    x = 0.5 * np.cos(2 * np.pi * Z * th) + 1.0 * np.cos(2 * np.pi * 2 * Z * th) + 0.1 * np.cos(2 * np.pi * (Z + 1) * th) \
+        + np.random.default_rng(0).normal(0.0, 0.05, t.size)
+    sp = sig.estimate_speed_profile(x, fs, Z, (4.0, 16.0))
+    inner = (t > 0.4) & (t < 7.6)
+    assert np.max(np.abs(sp.speed_hz[inner] / f[inner] - 1)) < 5e-4
+    assert np.max(np.abs(sp.speed_hz / f - 1)) < 5e-3
+    _, xa, spr = sig.angular_resample(x, fs, sp.speed_hz)
+    spec = sig.order_spectrum(xa, spr)
+    for order, a in ((Z, 0.5), (2 * Z, 1.0), (Z + 1, 0.1)):
+        assert spec.amplitude_at(order, search_bins=0).amplitude == pytest.approx(a, rel=5e-3)
+    one_line = sig.estimate_speed_profile(x, fs, Z, (4.0, 16.0), harmonics=1)
+    assert np.median(one_line.speed_hz / f) == pytest.approx(2.0, rel=1e-3)       # what the harmonics prevent
+
+
 def test_time_synchronous_average_keeps_the_shaft_synchronous_part():
     # the pinion's signal (orders 25, 50 and a local tooth fault: a short pulse once per revolution) plus the
     # mate's mesh sidebands at non-integer pinion orders (32-tooth gear: orders k·25/32) and noise: the TSA over

@@ -98,6 +98,27 @@ def test_welch_integral_of_a_sine_is_its_mean_square():
     assert np.sum(p) * (f[1] - f[0]) == pytest.approx(4.5, rel=1e-9)
 
 
+def test_welch_amplitude_spectrum_reads_a_sine_between_bins_and_averages_the_noise():
+    # a stationary sine between bins of the 0.2 s segments reads its amplitude once refined (the bin ratios of
+    # every segment are those of one tone: identity); white noise σ reads E[A_k²] = 4σ²Σw²/(Σw)² per bin
+    # (E|X_k|² = σ²Σw²), and averaging K segments of Hann at 50 % overlap cuts the relative scatter of A_k² to
+    # √((1 + 2ρ²)/K), ρ = 1/6 the Hann correlation at half-overlap (Welch 1967) — independent references
+    rng = np.random.default_rng(4)
+    sigma = 0.5
+    x = rng.normal(0.0, sigma, 2 ** 17) + tone(2.0, 251.3, 0.7, np.arange(2 ** 17) / FS)
+    spec, k = sig.welch_amplitude_spectrum(x, FS, nperseg=1000, overlap=0.5)
+    assert k == (2 ** 17 - 1000) // 500 + 1 and spec.df_hz == pytest.approx(5.0)
+    p = spec.amplitude_at(251.3)
+    assert p.frequency_hz == pytest.approx(251.3, abs=0.02) and p.amplitude == pytest.approx(2.0, rel=2e-3)
+    w = np.hanning(1001)[:-1]
+    noise = spec.amplitude[(spec.frequency_hz > 600) & (spec.frequency_hz < 2400)] ** 2
+    assert np.mean(noise) == pytest.approx(4 * sigma ** 2 * np.sum(w ** 2) / np.sum(w) ** 2, rel=0.02)
+    cv = np.sqrt((1 + 2 / 36) / k)
+    assert np.std(noise) / np.mean(noise) == pytest.approx(cv, rel=0.1)
+    with pytest.raises(ParameterError, match="overlap"):
+        sig.welch_amplitude_spectrum(x, FS, nperseg=1000, overlap=1.0)
+
+
 # ----------------------------------------------------------------------------------------- steady state
 def test_steady_window_and_whole_periods():
     x = np.arange(N, dtype=float)
