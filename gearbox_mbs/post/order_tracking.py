@@ -24,6 +24,7 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
+import scipy.signal
 
 from gearbox_mbs.errors import ParameterError, check_int, check_real
 from gearbox_mbs.post import signal as sig
@@ -151,12 +152,11 @@ def order_waterfall_arrays(t, x, speed_rad_s, *, revs_per_slice: float = 2.0, ov
         raise ParameterError("revs_per_slice", revs, f"must give 8 … {xa.size} samples per slice "
                              f"({xa.size / spr:.4g} rev analysed at {spr} samples/rev)")
     hop = max(1, int(round(nseg * (1.0 - ov))))
-    w = None
+    # the slice window's weights (as amplitude_spectrum applies it) for the slice speed
+    w = np.asarray(scipy.signal.get_window(window, nseg, fftbins=True), dtype=float)
     speeds, times, rows, spectra = [], [], [], []
     for s in range(0, xa.size - nseg + 1, hop):
         spec = sig.order_spectrum(xa[s:s + nseg], spr, window, whole_revs=False)
-        if w is None:
-            w = spec._w if spec._w is not None else np.ones(nseg)
         speeds.append(60.0 * float(np.sum(w * f_ang[s:s + nseg]) / np.sum(w)))
         times.append(float(np.interp(ang[s] + 0.5 * (nseg - 1) / spr, ang, t_ang)))
         rows.append(spec.amplitude)
