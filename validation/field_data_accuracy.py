@@ -109,6 +109,30 @@ def run_up_without_tacho():
               f"{100 * worst[0]:.3f} | {100 * worst[1]:.3f}")
 
 
+def speed_profile_shapes():
+    fs, z = 20000.0, 25
+    print("\n## speed profile without a tacho, other shapes: 1×GMF 0.5, 2×GMF 1.0 (stronger), order 26 0.1, noise 0.05")
+    print("| profile | band [Hz] | speed error, every sample [%] | the inner 90 % [%] | orders 25, 50, 26 [%] |")
+    t8 = np.arange(int(fs * 8.0)) / fs
+    t6 = np.arange(int(fs * 6.0)) / fs
+    cases = (("linear 8 → 12 Hz in 6 s", t6, 8 + (2 / 3) * t6, (7.0, 13.0)),
+             ("accelerating 5 → 15 Hz, 5 + 10 (t/8)²", t8, 5 + 10 * (t8 / 8) ** 2, (4.0, 16.0)),
+             ("run-down 15 → 6 Hz, 6 + 9 exp(−t/3)", t8, 6 + 9 * np.exp(-t8 / 3), (5.0, 16.0)),
+             ("fluctuating 10 + sin(2π·0.25 t) Hz", t8, 10 + np.sin(2 * np.pi * 0.25 * t8), (8.5, 11.5)))
+    for name, t, f, band in cases:
+        th = np.concatenate([[0.0], np.cumsum(0.5 * (f[1:] + f[:-1]) / fs)])
+        x = 0.5 * np.cos(2 * np.pi * z * th) + 1.0 * np.cos(2 * np.pi * 2 * z * th) \
+            + 0.1 * np.cos(2 * np.pi * (z + 1) * th) + np.random.default_rng(0).normal(0, 0.05, t.size)
+        sp = sig.estimate_speed_profile(x, fs, z, band)
+        err = np.abs(sp.speed_hz / f - 1)
+        inner = (t > 0.05 * t[-1]) & (t < 0.95 * t[-1])
+        _, xa, spr = sig.angular_resample(x, fs, sp.speed_hz)
+        spec = sig.order_spectrum(xa, spr)
+        orders = " / ".join(f"{100 * (spec.amplitude_at(o, search_bins=0).amplitude / a - 1):+.3f}"
+                            for o, a in ((z, 0.5), (2 * z, 1.0), (z + 1, 0.1)))
+        print(f"| {name} | {band[0]:g}–{band[1]:g} | {100 * err.max():.2g} | {100 * err[inner].max():.2g} | {orders} |")
+
+
 def moments():
     spr, z = 32768, 25
     th = np.arange(spr) / spr
@@ -127,4 +151,5 @@ if __name__ == "__main__":
     speed_and_lines()
     run_up()
     run_up_without_tacho()
+    speed_profile_shapes()
     moments()

@@ -165,8 +165,8 @@ def analyse(path, *, channel=None, fs_hz=None, teeth=None, speed_rpm=None, mate_
     range_notice = []
     if speed_range_rpm is not None and speed_rpm is None and teeth is not None:
         speed_rpm, speed_exact = 0.5 * sum(speed_range_rpm), True
-        range_notice = [f"no --speed-rpm: the middle of --speed-range, {speed_rpm:g} rpm, labels the time spectrum "
-                        "(a run-up has no one speed; its lines are read in --orders)"]
+        range_notice = [(f"no --speed-rpm: the middle of --speed-range, {speed_rpm:g} rpm, labels the time spectrum "
+                         "(a run-up has no one speed; its lines are read in --orders)")]
     envelope_band_hz = pair_option("--envelope-band", envelope_band_hz, "Hz")
     gmf, shafts, speed_rpm, hints = operating_point(path, teeth, speed_rpm, mate_teeth)
     s = read_signal(path, channel=channel, fs_hz=fs_hz)
