@@ -153,7 +153,10 @@ def order_waterfall_arrays(t, x, speed_rad_s, *, revs_per_slice: float = 2.0, ov
                              f"({xa.size / spr:.4g} rev analysed at {spr} samples/rev)")
     hop = max(1, int(round(nseg * (1.0 - ov))))
     # the slice window's weights (as amplitude_spectrum applies it) for the slice speed
-    w = np.asarray(scipy.signal.get_window(window, nseg, fftbins=True), dtype=float)
+    try:
+        w = np.asarray(scipy.signal.get_window(window, nseg, fftbins=True), dtype=float)
+    except (ValueError, TypeError) as err:
+        raise ParameterError("window", window, f"must be a scipy.signal window name ({err})") from None
     speeds, times, rows, spectra = [], [], [], []
     for s in range(0, xa.size - nseg + 1, hop):
         spec = sig.order_spectrum(xa[s:s + nseg], spr, window, whole_revs=False)

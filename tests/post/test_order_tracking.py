@@ -123,6 +123,8 @@ def test_bad_input_names_the_option():
         order_waterfall(res, "mesh_force.p-g.L", shaft="middle")
     with pytest.raises(ParameterError, match="revs_per_slice"):
         order_waterfall(res, "mesh_force.p-g.L", revs_per_slice=1e4)
+    with pytest.raises(ParameterError, match="window"):
+        order_waterfall(res, "mesh_force.p-g.L", window="no-such-window")
     t, x, om, _ = _runup()
     om = om.copy()
     om[100:200] = 0.0
