@@ -17,6 +17,7 @@ import gearbox_mbs.mbs.builder as builder
 from gearbox_mbs.catalog.gearboxes import seed002_gearbox as seed
 from gearbox_mbs.catalog.scenarios import baseline
 from gearbox_mbs.inputs.train import ShaftSegment
+from gearbox_mbs.post import signal as sig
 from gearbox_mbs.simulation import Simulation
 from gearbox_mbs.workflows.study import case_metrics
 
@@ -64,9 +65,16 @@ def main():
         t0 = time.time()
         res = Simulation(train, sc, formulation=a.formulation).run()
         m = case_metrics(res)
+        gmf, ts = float(res.metadata["mesh_frequency_hz"]), float(res.metadata["steady_start"])
+        extra = {}
+        for h in "LR":
+            for ch in ("friction_force", "contact_force"):
+                x = res[f"{ch}.pinion-gear.{h}"]
+                extra[f"{ch}_gmf_{h}_n"] = round(abs(sig.line_component(res.time, x, gmf, ts)), 1)
+                extra[f"{ch}_mean_{h}_n"] = round(float(x[res.time >= ts].mean()), 1)
         row = dict(case=name, formulation=a.formulation, level=a.level, tie_factor=builder.FACE_TIE_FACTOR,
                    status=res.metadata["status"], wall_s=round(time.time() - t0, 1),
-                   **{k: round(m[k], 1) for k in ("gmf_L_n", "gmf_R_n", "mean_L_n", "mean_R_n")})
+                   **{k: round(m[k], 1) for k in ("gmf_L_n", "gmf_R_n", "mean_L_n", "mean_R_n")}, **extra)
         print(json.dumps(row), flush=True)
 
 

@@ -165,6 +165,8 @@ def test_hub_adds_the_annulus_mass_of_the_gap_only():
 
 @pytest.mark.slow       # two short Exudyn runs per formulation (≈ 15 s)
 def test_face_attachment_runs_in_both_formulations_alike():
+    """The two formulations (independent kinematics, shared sections) agree with the face tie, on the normal,
+    total contact and friction force."""
     gb, sc = baseline.gearbox("test"), baseline.scenario("test")
     from gearbox_mbs.simulation import Simulation
 
@@ -172,8 +174,12 @@ def test_face_attachment_runs_in_both_formulations_alike():
         gb = gb.replace_item("gears", g, attachment="face")
     out = {f: Simulation(gb, sc, quiet=True, formulation=f).run() for f in ("linear", "nonlinear")}
     m = out["linear"].time >= sc.steady_window_start
+    assert out["linear"].status == out["nonlinear"].status == "ok"
+    assert set(out["linear"].channels) == set(out["nonlinear"].channels)
     for h in "LR":
-        a, b = (out[f][f"mesh_force.pinion-gear.{h}"][m] for f in ("linear", "nonlinear"))
-        assert out["linear"].status == out["nonlinear"].status == "ok"
-        assert abs(a.mean() - b.mean()) <= 1e-3 * abs(b.mean())
+        for ch in ("mesh_force", "contact_force"):
+            a, b = (out[f][f"{ch}.pinion-gear.{h}"][m] for f in ("linear", "nonlinear"))
+            assert abs(a.mean() - b.mean()) <= 1e-3 * abs(b.mean())
+            assert abs(a.std() - b.std()) <= 0.02 * b.std()
+        a, b = (out[f][f"friction_force.pinion-gear.{h}"][m] for f in ("linear", "nonlinear"))
         assert abs(a.std() - b.std()) <= 0.02 * b.std()

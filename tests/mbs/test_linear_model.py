@@ -135,6 +135,10 @@ def test_compiled_channels_equal_the_numpy_channels():
         slow = hm.law.channels_small(t, W, Wt)
         for key in ("force", "force_vec", "dte", "contact_fraction", "slice_force"):
             assert np.allclose(fast[key], slow[key], rtol=1e-10, atol=1e-9 * np.abs(slow[key]).max()), key
+        # friction: the kernel path reads the tabulated weights (2048 per cycle), the numpy path evaluates them
+        assert np.abs(slow["friction"]).max() > 0
+        for key in ("friction", "slice_friction", "contact_force"):
+            assert np.allclose(fast[key], slow[key], rtol=0, atol=2e-3 * np.abs(slow[key]).max()), key
 
 
 @pytest.mark.slow      # reduces the coarse housing (tet4) on a fresh machine
