@@ -48,7 +48,7 @@ def add_arguments(p) -> None:
                         "order axis of the waterfall, speed profile of --orders")
     p.add_argument("--orders", action="store_true",
                    help="order analysis (needs --teeth or a results file): resampled to the shaft angle (from "
-                        "--speed-channel, --tacho-channel or the running speed), gear lines in orders, "
+                        "--speed-channel, --tacho-channel, --speed-range or the running speed), gear lines in orders, "
                         "time-synchronous average and FM0/FM4/NA4/M6A/M8A/SER")
     p.add_argument("--tacho-channel", default=None, metavar="NAME",
                    help="tacho pulse channel of the same file (once per revolution of the --teeth shaft, or "
@@ -307,7 +307,7 @@ def envelope_block(t, x, fs_hz, gmf, shafts, *, harmonic=None, band_hz=None, wid
                    n_peaks=20, threshold_db=50.0, n_shaft_harmonics=6, label_tol_hz=None) -> dict:
     """The ``envelope`` block: the envelope spectrum of the band ``harmonic``×GMF ± ``width_hz``/2 (default
     width one GMF) or of ``band_hz`` = (LO, HI) [Hz] (:func:`gearbox_mbs.post.signal.envelope_signal`), its
-    largest lines labelled as shaft harmonics, and the least-squares line table of the shaft harmonics
+    lines standing above its noise labelled as shaft harmonics, and the least-squares line table of the shaft harmonics
     1…``n_shaft_harmonics`` below half the band width (the modulations the band holds)."""
     from gearbox_mbs.post import signal as sig
     nyq = fs_hz / 2
@@ -330,8 +330,11 @@ def envelope_block(t, x, fs_hz, gmf, shafts, *, harmonic=None, band_hz=None, wid
     env = sig.envelope_signal(x, fs_hz, centre, bw)
     spec = sig.amplitude_spectrum(env, fs_hz, window)
     top = 0.5 * bw
-    peaks = sig.label_peaks(sig.find_peaks(spec, n_peaks=n_peaks, threshold_db=threshold_db, fmax_hz=top), None,
-                            shafts, df_hz=spec.df_hz, tol_hz=label_tol_hz, n_shaft_harmonics=n_shaft_harmonics)
+    # the lines standing above the local noise by more than noise alone reaches (1 % false alarms per spectrum),
+    # and above round-off (1e-10 of the signal's peak: an empty band has an envelope of round-off only)
+    peaks = sig.label_peaks(sig.significant_peaks(spec, n_peaks=n_peaks, threshold_db=threshold_db, fmax_hz=top,
+                                                  min_amplitude=1e-10 * float(np.max(np.abs(x)))),
+                            None, shafts, df_hz=spec.df_hz, tol_hz=label_tol_hz, n_shaft_harmonics=n_shaft_harmonics)
     lines, notes = [], []
     if shafts and n_shaft_harmonics and min(shafts.values()) < min(top, 0.999 * nyq):
         fit = sig.fit_gear_lines(t, env, None, shafts, fmax_hz=top, n_shaft_harmonics=n_shaft_harmonics,
@@ -567,7 +570,7 @@ def _print_text(args, s, spec, peaks, out) -> None:
     if "welch" in out:
         w = out["welch"]
         print(f"Welch average: {w['n_segments']} segments of {w['segment_s']:.4g} s, {100 * w['overlap']:g} % overlap "
-              f"(Δf = {w['df_hz']:.4g} Hz, median PSD {w['psd_median']:.3g}{' ' + s.unit + '²' if s.unit else ''}/Hz):")
+              f"(Δf = {w['df_hz']:.4g} Hz, median PSD {w['psd_median']:.3g} {'(' + s.unit + ')²' if s.unit else ''}/Hz):")
         for r in w["peaks"]:
             print(f"{r['frequency_hz']:15.4f} {r['amplitude']:18.6g}  {r['label'] or '-'}")
     if "envelope" in out:
