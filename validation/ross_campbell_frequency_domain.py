@@ -42,6 +42,8 @@ def main(argv=None) -> int:
     speeds = [float(v) for v in args.speeds.split(",")]
     n = args.n_modes
     spec = R.ross_spec(modal_elements=[args.elements], single_elements=[20], n_modes=n, speeds_rpm=speeds)
+    # ross_side.py reads the shear modulus, a property of Material that asdict() in ross_spec leaves out
+    spec["material"].setdefault("shear_modulus", R.geared_rotor().material.shear_modulus)
     ross = run_ross(spec, "modal", args.ross_python)
     rf = np.array([s["wn_hz"][:n] for s in ross["modal"][f"geared_{args.elements}"]["speeds"]])
     cb = X.campbell_diagram(R.geared_rotor(args.elements), speeds, n)

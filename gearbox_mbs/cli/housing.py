@@ -23,7 +23,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                              "gearbox (linear tets lock in the 50 mm walls: ≈ 2× too stiff in frequency) — "
                              "or linear tets (fast; first use of tet10 on the coarse mesh ≈ 30–40 s, on the "
                              "full mesh: reduction ≈ 0.5–1.5 min with the 'fast' extra (PARDISO), ≈ 2–3 min "
-                             "with SciPy alone, then cached; the full-FE comparison adds a SciPy eigsh, minutes)")
+                             "with SciPy alone, then cached; the full-FE comparison adds one shift-invert eigsh with the same "
+                             "factorisation, ≈ 0.5 min, also cached)")
     parser.add_argument("--n-freq", type=int, default=10, help="frequencies to compare (default 10)")
     parser.add_argument("--seat-sets", default=None,
                         help="comma-separated seat node-set names of a user FILE (default: the four seed seats)")

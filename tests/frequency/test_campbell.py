@@ -23,6 +23,8 @@ ROSS_HZ = {
           700.465, 958.457, 958.457, 1295.347, 1295.347),
     3000.0: (107.334, 115.643, 139.356, 149.290, 395.439, 404.800, 435.477, 437.036, 643.757, 654.474, 682.377,
              700.502, 946.475, 970.769, 1290.916, 1299.782),
+    12000.0: (107.331, 115.645, 139.340, 149.306, 380.923, 418.263, 433.128, 439.366, 643.632, 654.578, 681.879,
+              701.032, 912.589, 1009.577, 1277.645, 1313.107),
 }
 
 
@@ -33,19 +35,23 @@ def ross_campbell():
 
 def test_ross_geared_rotor_campbell_matches_ross(ross_campbell):
     # both codes discretise the same Timoshenko shafts (ROSS: cubic lateral interpolation, ours linear), so the
-    # frequencies differ by the discretisation: 0.035–0.26 % measured (the highest pair, 1.3 kHz, the largest);
-    # a 0.3 % band on all 16 modes at both speeds, and the gyroscopic split of each whirl pair within 2 % of ROSS's
-    for i, speed in enumerate(sorted(ROSS_HZ)):
+    # frequencies differ by the discretisation: 0.035–0.27 % measured (the highest pair, 1.3 kHz, the largest;
+    # ≤ 0.08 % for the first 12); a 0.3 % band on all 16 modes (0.1 % on the first 12) at every speed, and the
+    # gyroscopic split of each whirl pair within 2 % of ROSS's (it grows to 9 % of the 400 Hz pair at 12 000 rpm)
+    speeds = sorted(ROSS_HZ)
+    for i, speed in enumerate(speeds):
         ours = np.sort(ross_campbell.f_hz[i])
         ref = np.array(ROSS_HZ[speed])
         assert np.all(np.isfinite(ours))
         assert np.max(np.abs(ours / ref - 1)) < 3e-3
-    f0, f3 = np.sort(ross_campbell.f_hz[0]), np.sort(ross_campbell.f_hz[1])
-    r0, r3 = np.array(ROSS_HZ[0.0]), np.array(ROSS_HZ[3000.0])
-    for a in (4, 6, 12):                                  # the whirl pairs (double modes at rest)
-        assert abs(f0[a + 1] / f0[a] - 1) < 1e-6
-        split, split_ross = f3[a + 1] - f3[a], r3[a + 1] - r3[a]
-        assert split > 0.002 * f0[a] and abs(split / split_ross - 1) < 0.02
+        assert np.max(np.abs(ours[:12] / ref[:12] - 1)) < 1e-3
+    f0 = np.sort(ross_campbell.f_hz[0])
+    for i, speed in enumerate(speeds[1:], start=1):
+        f, r = np.sort(ross_campbell.f_hz[i]), np.array(ROSS_HZ[speed])
+        for a in (4, 6, 12):                              # the whirl pairs (double modes at rest)
+            assert abs(f0[a + 1] / f0[a] - 1) < 1e-6
+            split, split_ross = f[a + 1] - f[a], r[a + 1] - r[a]
+            assert split > 0.002 * f0[a] and abs(split / split_ross - 1) < 0.02
 
 
 def test_tracked_modes_are_the_roots_of_the_model_at_each_speed(ross_campbell):
