@@ -217,11 +217,16 @@ def analyse(path, *, channel=None, fs_hz=None, teeth=None, speed_rpm=None, mate_
     for r in lines:
         if "f1" in shafts:
             r["order"] = r["frequency_hz"] / shafts["f1"]
+    # a measured record whose running speed was estimated: its profile is followed within the tolerance band
+    running_range = None
+    if speed_info["speed_source"] == "estimated" and speed_channel is None and tacho_channel is None:
+        running_range = (speed_used * (1 - tol / 100.0), speed_used * (1 + tol / 100.0))
     if orders:
         out_orders = order_analysis(path, s, x, fs_hz, gmf, shafts, speed_channel=speed_channel,
                                     tacho_channel=tacho_channel, pulses_per_rev=pulses_per_rev,
                                     n_sidebands=n_sidebands, n_shaft_harmonics=n_shaft_harmonics,
-                                    speed_range_rpm=speed_range_rpm, track_order=track_order)
+                                    speed_range_rpm=speed_range_rpm, track_order=track_order,
+                                    running_range_rpm=running_range)
         notices += out_orders.pop("notices")
     welch_spec = None
     if welch_segment_s is not None:
@@ -349,12 +354,14 @@ def envelope_block(t, x, fs_hz, gmf, shafts, *, harmonic=None, band_hz=None, wid
 
 
 def order_analysis(path, s, x, fs_arg, gmf, shafts, *, speed_channel=None, tacho_channel=None, pulses_per_rev=1,
-                   n_sidebands=3, n_shaft_harmonics=6, speed_range_rpm=None, track_order=None) -> dict:
+                   n_sidebands=3, n_shaft_harmonics=6, speed_range_rpm=None, track_order=None,
+                   running_range_rpm=None) -> dict:
     """The ``orders`` block of ``spectrum --orders``: the steady window ``x`` of signal ``s`` resampled to the
     angle of shaft f1 (speed profile from a speed channel [rad/s], a tacho channel, estimated from the
-    ``track_order`` line within ``speed_range_rpm`` = (LO, HI) [rpm] for a run-up without either, else the
-    constant f1), its gear lines fitted in orders, the time-synchronous average and the condition indicators of
-    that shaft."""
+    ``track_order`` line within ``speed_range_rpm`` = (LO, HI) [rpm] for a run-up without either, or within
+    ``running_range_rpm`` around an estimated running speed — a drift within the record smears the orders of a
+    constant-speed resampling — else the constant f1), its gear lines fitted in orders, the time-synchronous
+    average and the condition indicators of that shaft."""
     from gearbox_mbs.post import signal as sig
     from gearbox_mbs.post.field_data import read_signal
     if gmf is None or "f1" not in shafts:
@@ -379,22 +386,32 @@ def order_analysis(path, s, x, fs_arg, gmf, shafts, *, speed_channel=None, tacho
         speed = sig.speed_from_tacho(steady_part(tacho_channel, "--tacho-channel"), s.fs_hz,
                                      pulses_per_rev=check_int("--pulses-per-rev", pulses_per_rev, 1))
         source = f"tacho {tacho_channel}"
-    elif speed_range_rpm is not None:
+    elif speed_range_rpm is not None or running_range_rpm is not None:
+        given = speed_range_rpm is not None
         order = float(teeth) if track_order is None else check_real("--track-order", track_order, 0.0, lo_open=True)
-        lo, hi = speed_range_rpm[0] / 60.0, speed_range_rpm[1] / 60.0
-        if order * hi >= 0.5 * s.fs_hz:
+        lo, hi = (speed_range_rpm if given else running_range_rpm)
+        lo, hi = lo / 60.0, hi / 60.0
+        if order * hi >= 0.5 * s.fs_hz and given:
             raise ParameterError("--speed-range", f"{speed_range_rpm[0]:g},{speed_range_rpm[1]:g}",
                                  f"puts order {order:g} at {order * hi:.6g} Hz, above Nyquist ({s.fs_hz / 2:g} Hz): "
                                  "a lower --track-order")
-        # the nearest other line: a sideband of f1 (1 order) or of another shaft (its order)
-        sep = min([1.0, *(v / shafts["f1"] for k, v in shafts.items() if k != "f1")])
-        prof = sig.estimate_speed_profile(x, s.fs_hz, order, (lo, hi), separation_orders=sep)
-        speed = prof.speed_hz
-        source = f"estimated from the order-{order:g} line (no tacho)"
-        extra = {"speed_rpm_min": 60 * float(np.min(speed)), "speed_rpm_max": 60 * float(np.max(speed)),
-                 "speed_rpm_start": 60 * float(speed[0]), "speed_rpm_end": 60 * float(speed[-1]),
-                 "tracked_order": order, "tracked_line_snr_db": prof.line_snr_db}
-        notices += list(prof.notes)
+        prof = None
+        if order * hi < 0.5 * s.fs_hz:
+            # the nearest other line: a sideband of f1 (1 order) or of another shaft (its order)
+            sep = min([1.0, *(v / shafts["f1"] for k, v in shafts.items() if k != "f1")])
+            prof = sig.estimate_speed_profile(x, s.fs_hz, order, (lo, hi), separation_orders=sep)
+        if prof is not None and (given or prof.line_snr_db >= sig.FLOOR_MARGIN_DB):
+            speed = prof.speed_hz
+            source = f"estimated from the order-{order:g} line (no tacho)" if given else \
+                f"estimated from the order-{order:g} line within ±{100 * (hi - lo) / (hi + lo):.3g} % of the running speed"
+            extra = {"speed_rpm_min": 60 * float(np.min(speed)), "speed_rpm_max": 60 * float(np.max(speed)),
+                     "speed_rpm_start": 60 * float(speed[0]), "speed_rpm_end": 60 * float(speed[-1]),
+                     "tracked_order": order, "tracked_line_snr_db": prof.line_snr_db}
+            notices += list(prof.notes)
+        else:
+            speed, source = shafts["f1"], "running speed (constant)"
+            notices.append(f"the order-{order:g} line is too weak in short slices to follow the speed: the constant "
+                           "running speed resamples the record")
     else:
         speed, source = shafts["f1"], "running speed (constant)"
     ang, xa, spr = sig.angular_resample(x, s.fs_hz, speed)

@@ -152,3 +152,29 @@ def test_speed_range_options_are_checked(am_record, capsys):
     one_line_error(capsys, [*base, "--orders", "--speed-range", "700,500"], "--speed-range = '700,500' is invalid")
     one_line_error(capsys, [*base, "--orders", "--track-order", "50"], "--track-order", "--speed-range")
     one_line_error(capsys, [*base, "--orders", "--speed-range", "500,700", "--track-order", "500"], "above Nyquist")
+
+
+def test_orders_of_a_measured_record_follow_its_speed_drift(tmp_path, capsys):
+    # a recording whose speed rises by 0.2 % through 4 s (23 teeth, nominal 2000 rpm, 25.6 kHz): resampled at its
+    # constant running speed the mesh order smears (1×GMF reads 0.83 instead of 1); by default the profile is
+    # followed within ±--speed-tolerance of the running speed and the orders read their amplitudes within 0.5 %;
+    # --speed-exact keeps the constant nominal speed. References: the synthetic speed and amplitudes
+    fs, z, f1 = 25600.0, 23, 2000.0 / 60.0
+    t = np.arange(int(fs * 4.0)) / fs
+    r = 1.0 + 5e-4 + 2e-3 * (t / t[-1] - 0.5)
+    phase = 2 * np.pi * f1 * np.cumsum(r) / fs                 # pinion angle [rad]
+    x = np.cos(z * phase) + 0.4 * np.cos(2 * z * phase) + 0.2 * np.cos(phase) \
+        + np.random.default_rng(6).normal(0, 1e-3, t.size)
+    p = tmp_path / "drift.npz"
+    save_npz_atomic(p, {"time": t, "acc": x})
+    base = ["spectrum", str(p), "--teeth", str(z), "--speed-rpm", "2000", "--fmax", "2000", "--orders"]
+    o = run_json(capsys, base)["orders"]
+    assert o["speed_profile"] == "estimated from the order-23 line within ±2 % of the running speed"
+    assert o["speed_rpm_start"] == pytest.approx(2000 * r[0], rel=5e-4)
+    assert o["speed_rpm_end"] == pytest.approx(2000 * r[-1], rel=5e-4)
+    lines = {q["label"]: q for q in o["lines"]}
+    for lab, a in (("1xGMF", 1.0), ("2xGMF", 0.4), ("1xf1", 0.2)):
+        assert lines[lab]["amplitude"] == pytest.approx(a, rel=5e-3)
+    o = run_json(capsys, [*base, "--speed-exact"])["orders"]
+    assert o["speed_profile"] == "running speed (constant)"
+    assert {q["label"]: q for q in o["lines"]}["1xGMF"]["amplitude"] < 0.9
