@@ -400,7 +400,7 @@ def order_analysis(path, s, x, fs_arg, gmf, shafts, *, speed_channel=None, tacho
             # the nearest other line: a sideband of f1 (1 order) or of another shaft (its order)
             sep = min([1.0, *(v / shafts["f1"] for k, v in shafts.items() if k != "f1")])
             prof = sig.estimate_speed_profile(x, s.fs_hz, order, (lo, hi), separation_orders=sep)
-        if prof is not None and (given or prof.line_snr_db >= sig.FLOOR_MARGIN_DB):
+        if prof is not None and (given or (prof.line_snr_db >= sig.FLOOR_MARGIN_DB and not prof.notes)):
             speed = prof.speed_hz
             source = f"estimated from the order-{order:g} line (no tacho)" if given else \
                 f"estimated from the order-{order:g} line within ±{100 * (hi - lo) / (hi + lo):.3g} % of the running speed"
@@ -410,8 +410,9 @@ def order_analysis(path, s, x, fs_arg, gmf, shafts, *, speed_channel=None, tacho
             notices += list(prof.notes)
         else:
             speed, source = shafts["f1"], "running speed (constant)"
-            notices.append(f"the order-{order:g} line is too weak in short slices to follow the speed: the constant "
-                           "running speed resamples the record")
+            why = "; ".join(prof.notes) if prof is not None and prof.notes else \
+                f"the order-{order:g} line is too weak in short slices"
+            notices.append(f"the speed profile is not followed ({why}): the constant running speed resamples the record")
     else:
         speed, source = shafts["f1"], "running speed (constant)"
     ang, xa, spr = sig.angular_resample(x, s.fs_hz, speed)

@@ -1685,6 +1685,9 @@ def estimate_speed_profile(x, fs_hz: float, order: float, speed_range_hz: tuple[
                       for a, kk in zip(wf.amplitude, path)])
     snr = float(np.median(20 * np.log10(wf.amplitude[rows, path] / noise)))
     notes = []
+    if T * lo < 8:
+        notes.append(f"the record holds {T * lo:.3g} revolutions at the lowest speed ({lo:g} Hz): too short to "
+                     "follow the speed (≥ 8 needed); the profile is unreliable")
     if snr < FLOOR_MARGIN_DB:
         notes.append(f"the order-{o:g} line stands only {snr:.3g} dB above the noise of the short-time spectra "
                      f"(median over the slices): the speed profile is unreliable; track a stronger order")
@@ -1720,6 +1723,10 @@ def estimate_speed_profile(x, fs_hz: float, order: float, speed_range_hz: tuple[
         theta = theta + step
         corr = float(np.max(np.abs(step - step.mean())))
     speed = np.gradient(theta, 1.0 / fs)
+    outside = float(np.mean((speed < lo * (1 - 1e-3)) | (speed > hi * (1 + 1e-3))))
+    if outside > 0.01:
+        notes.append(f"the estimated speed leaves the range {lo:g} … {hi:g} Hz in {100 * outside:.3g} % of the record: "
+                     "check speed_range_hz and the order tracked")
     if np.min(speed) <= 0:
         notes.append("the estimated speed is not positive everywhere: check speed_range_hz and the order tracked")
         speed = np.maximum(speed, 1e-6 * hi)
