@@ -72,6 +72,7 @@ def test_speed_profile_of_a_run_up_without_tacho_from_its_mesh_line():
     # a record without the line: said so, not hidden
     noise = np.random.default_rng(3).normal(0.0, 1.0, t.size)
     assert "unreliable" in sig.estimate_speed_profile(noise, FS, Z, (7.0, 13.0)).notes[0]
+    assert "revolutions" in sig.estimate_speed_profile(x[:2000], FS, Z, (7.0, 13.0)).notes[0]     # 0.7 rev
     with pytest.raises(ParameterError, match="speed_range_hz"):
         sig.estimate_speed_profile(x, FS, Z, (7.0, 500.0))
 
