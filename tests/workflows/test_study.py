@@ -149,6 +149,9 @@ def test_cli_study_bad_cases_or_out_is_one_line_exit_2(tmp_path, capsys):
     assert main(["study", "--cases", "perfect", "--level", "test", "--t-end", "0.001",
                  "--out", str(tmp_path / "o")]) == 2
     assert "--t-end" in capsys.readouterr().err and not (tmp_path / "o").exists()
+    assert main(["study", "--cases", "perfect", "--housing-damping", "1.5", "--out", str(tmp_path / "o")]) == 2
+    err = capsys.readouterr().err
+    assert "--housing-damping" in err and len(err.strip().splitlines()) == 1 and not (tmp_path / "o").exists()
     with pytest.raises(ValueError, match="steady window"):
         StudySettings(level="test", t_end=0.2, steady_start=0.19)
 
