@@ -25,9 +25,10 @@ from gearbox_mbs.workflows.study import case_metrics
 CENTRAL = {"input": 0.633, "output": 0.80}
 
 
-def variant(train, attachment="node", hub=False, central=False):
+def variant(train, attachment="node", hub=False, central=False, contact_point="pitch"):
     """The seed train with gear ``attachment``, optional hubs (pinion root diameter, gear body 0.80 m) or
-    central shaft segments of those diameters."""
+    central shaft segments of those diameters, and the mesh's ``contact_point``."""
+    train = train.replace_item("meshes", "pinion-gear", contact_point=contact_point)
     for g in ("pinion", "gear"):
         sh = train.gear(g).shaft
         train = train.replace_item("gears", g, attachment=attachment, hub_diameter=CENTRAL[sh] if hub else None)
@@ -46,6 +47,9 @@ CASES = {
     "face+central": dict(attachment="face", central=True),
     "node+hub": dict(hub=True),
     "face+hub": dict(attachment="face", hub=True),
+    "node+load": dict(contact_point="load"),
+    "face+load": dict(attachment="face", contact_point="load"),
+    "face+hub+load": dict(attachment="face", hub=True, contact_point="load"),
 }
 
 

@@ -14,7 +14,9 @@ is linear in ``w``::
     δ_j = B1_j · w_1 + B2_j · w_2 − g_j(φ_1, φ_2),
     B1_j = [n, r1_j × n],   B2_j = −[n, r2_j × n],
 
-with ``r_ij`` from the centre of half ``i`` to the contact point of slice ``j``; the spin entries are
+with ``r_ij`` from the centre of half ``i`` to the contact point of slice ``j`` (the pitch point of the slice,
+or with ``contact_position`` its load-weighted position s̄_j(φ1) along the transverse line of action, which
+changes only the tilt entries by s̄_j (t × n)); the spin entries are
 ``±(r × n)_z = r_b cos β_b`` (exact for involute helicoids), so the nominal spins cancel exactly when
 ``φ_nom2 = −φ_nom1 · r_b1/r_b2``. The back flank uses the mirrored line of action (normal ``n_b``: the
 centre-line component of ``n`` reversed) and the same slice stiffness.
@@ -267,6 +269,11 @@ class SlicedHalfMesh:
     jacobian_assumes_contact : :meth:`jacobian` / :meth:`jacobian_small` treat every slice off its back flank
         as in drive contact — a Newton iteration matrix for modified Newton that already holds the mesh stiffness
         before the load builds up (the forces are exact either way)
+    contact_position : ``None`` (every drive-flank slice acts at its pitch point) or a :class:`TabulatedStiffness`
+        of the slices' load-weighted contact positions s̄_j(φ1) [m] along the transverse line of action from the
+        pitch point (same mesh cycles per rad as ``stiffness``): the drive-flank contact point of slice j is then
+        P + s̄_j t + ζ_j e_z, which changes only the tilt entries of its row by s̄_j (t × n) (the spin entries
+        ±r_b cos β_b stay exact); the back flank stays at the pitch point
     """
 
     geometry: HalfMeshGeometry
@@ -282,6 +289,7 @@ class SlicedHalfMesh:
     spin_sign: float = 1.0
     compiled: bool = False
     jacobian_assumes_contact: bool = False
+    contact_position: "TabulatedStiffness | None" = None
 
     def __post_init__(self):
         self.L1 = reference_map(self.p_ref1)
@@ -289,6 +297,16 @@ class SlicedHalfMesh:
         self.B = np.hstack(self.geometry.rows(False))     # (S, 12) [B1 | B2], C-contiguous (numba kernel)
         self.Bb = np.hstack(self.geometry.rows(True))     # back flank
         g = self.geometry
+        # change of a drive-flank row per metre of contact position along t: [0, t × n | 0, −t × n]
+        t_n = np.cross(np.cross(g.friction_dir, [0.0, 0.0, 1.0]), g.normal)
+        self._dB = np.zeros(12)
+        self._dB[3:5] = t_n[:2]
+        self._dB[9:11] = -t_n[:2]
+        cp = self.contact_position
+        if cp is not None and (not isinstance(cp, TabulatedStiffness) or cp.table.shape[1] != g.n_slices):
+            raise ValueError("contact_position must be a TabulatedStiffness with one column per slice")
+        # the kernels read a table always (zeros: the pitch point)
+        self._pos_table = cp if cp is not None else TabulatedStiffness(np.zeros((2, g.n_slices)), 1.0)
         self._bf = np.zeros(12)
         self._bf[0:3] = -g.friction_dir
         self._bf[5] = -g.friction_arm1
@@ -315,6 +333,8 @@ class SlicedHalfMesh:
         self._zeros = np.zeros(self.geometry.n_slices)
         if self.compiled and not isinstance(self.stiffness, TabulatedStiffness):
             raise ValueError("compiled=True needs a TabulatedStiffness stiffness function")
+        if cp is not None and isinstance(self.stiffness, TabulatedStiffness) and cp.cpr != self.stiffness.cpr:
+            raise ValueError("contact_position must have the stiffness table's mesh cycles per rad")
 
     # --- kinematics -------------------------------------------------------------------------------
     def small_motion(self, q, q_t, t):
@@ -358,6 +378,15 @@ class SlicedHalfMesh:
         return H
 
     # --- slices -----------------------------------------------------------------------------------
+    def _rows(self, phi1):
+        """Drive-flank rows at the pinion angle φ1 [rad] (S, 12), the contact positions s̄ (S,) [m] and
+        ds̄/dφ1 (S,) [m/rad] (pitch point: the constant rows and zeros)."""
+        if self.contact_position is None:
+            z = self._zeros
+            return self.B, z, z
+        sb, dsb = self.contact_position(phi1)
+        return self.B + sb[:, None] * self._dB[None, :], sb, dsb
+
     def _gaps(self, phi1, phi2):
         """``(g, dg/dφ1, dg/dφ2, g_back, dg_back/dφ1, dg_back/dφ2)`` [m, m/rad] at the spin angles φ1, φ2
         [rad]: zeros for perfect gears; a drive-flank-only gap gives g_back = −g (see :data:`GapFn`)."""
@@ -374,14 +403,15 @@ class SlicedHalfMesh:
         """Per-slice state: deflections, contact masks, forces and the pieces of their derivatives."""
         k, dk = self.stiffness(phis[0])
         g, dg1, dg2, gb, dgb1, dgb2 = self._gaps(phis[0], phis[1])
+        Brow, sb, dsb = self._rows(phis[0])
         # effective rows including the gap's angle dependence (spin entries 5 and 11)
-        B = self.B.copy()
+        B = Brow.copy()
         Bb = self.Bb.copy()
         B[:, 5] -= dg1
         B[:, 11] -= dg2
         Bb[:, 5] += dgb1
         Bb[:, 11] += dgb2
-        d = self.B @ w - g
+        d = Brow @ w - g
         db = self.Bb @ w + gb + 2.0 * self.half_backlash
         # relative normal velocity: rows · w_t plus the gap's rate at the nominal spin rates
         on1, on2 = omega[0] - w_t[5], omega[1] - w_t[11]
@@ -393,7 +423,8 @@ class SlicedHalfMesh:
         c = cr * k
         F = np.where(drive, k * d + c * d_t, 0.0) + np.where(back, k * db + c * db_t, 0.0)
         return dict(k=k, dk=dk, g=g, B=B, Bb=Bb, d=d, db=db, d_t=d_t, db_t=db_t, drive=drive, back=back,
-                    c=c, F=F, dg1=dg1, dg2=dg2)
+                    c=c, F=F, dg1=dg1, dg2=dg2, Brow=Brow, dsb=dsb, dBw=float(self._dB @ w),
+                    dBwt=float(self._dB @ w_t))
 
     def _friction(self, phi1, drive, derivative: bool = False):
         """Friction weights per slice: ``f_j = Σ_k ω_k σ_k``, ``h_j = Σ_k ω_k σ_k s_k`` (drive flank),
@@ -429,7 +460,7 @@ class SlicedHalfMesh:
         drv, bck = st["drive"], st["back"]
         Fd = np.where(drv, F, 0.0)
         Fb = np.where(bck, F, 0.0)
-        Qw = -(Fd @ self.B + Fb @ self.Bb)
+        Qw = -(Fd @ st["Brow"] + Fb @ self.Bb)
         if self.mu:
             f, h = self._friction(phis[0], drv)
             Qw += self.mu * ((Fd * f).sum() * self._bf + (Fd * h).sum() * self._bh
@@ -453,12 +484,15 @@ class SlicedHalfMesh:
         # the slice stiffness/damping depend on φ1 = φ_nom1 + w[5]
         dF_dw[:, 5] += np.where(drv, dk * (st["d"] + cr * st["d_t"]), 0.0) \
             + np.where(bck, dk * (st["db"] + cr * st["db_t"]), 0.0)
+        # the drive-flank rows move with the contact position s̄(φ1)
+        dF_dw[:, 5] += Kd * st["dsb"] * (st["dBw"] + cr * st["dBwt"])
         dF_dwt = Cd[:, None] * st["B"] + Cb[:, None] * st["Bb"]
-        Bsel = np.where(drv[:, None], self.B, 0.0)
+        Bsel = np.where(drv[:, None], st["Brow"], 0.0)
         Bbsel = np.where(bck[:, None], self.Bb, 0.0)
         # ∂Q_w/∂w  (12×12) and ∂Q_w/∂w_t
         dQ_dw = -(Bsel.T @ np.where(drv[:, None], dF_dw, 0.0) + Bbsel.T @ np.where(bck[:, None], dF_dw, 0.0))
         dQ_dwt = -(Bsel.T @ np.where(drv[:, None], dF_dwt, 0.0) + Bbsel.T @ np.where(bck[:, None], dF_dwt, 0.0))
+        dQ_dw[:, 5] -= (np.where(drv, st["F"], 0.0) * st["dsb"]).sum() * self._dB
         if self.mu:
             f, h, df, dh = self._friction(phis[0], drv, derivative=True)
             Fd = np.where(drv, st["F"], 0.0)
@@ -524,9 +558,10 @@ class SlicedHalfMesh:
     def _contact(self, w, w_t, phi1, phi2, om1, om2):
         k, dk = self.stiffness(phi1)
         g, dg1, dg2, gb, dgb1, dgb2 = self._gaps(phi1, phi2)
-        d = self.B @ w - g
+        Brow, sb, dsb = self._rows(phi1)
+        d = Brow @ w - g
         db = self.Bb @ w + gb + 2.0 * self.half_backlash
-        d_t = self.B @ w_t - dg1 * om1 - dg2 * om2
+        d_t = Brow @ w_t - dg1 * om1 - dg2 * om2
         db_t = self.Bb @ w_t + dgb1 * om1 + dgb2 * om2
         cr = self.damping_ratio_coef
         ind = (d > 0.0) & (d + cr * d_t > 0.0)            # in contact and pressing (a slice never pulls)
@@ -536,10 +571,11 @@ class SlicedHalfMesh:
         Fd = kd * (d + cr * d_t)
         Fb = kb * (db + cr * db_t)
         return dict(k=k, dk=dk, d=d, db=db, d_t=d_t, db_t=db_t, ind=ind, inb=inb, kd=kd, kb=kb, Fd=Fd, Fb=Fb,
-                    dg1=dg1, dg2=dg2, dgb1=dgb1, dgb2=dgb2)
+                    dg1=dg1, dg2=dg2, dgb1=dgb1, dgb2=dgb2, Brow=Brow, dsb=dsb, dBw=float(self._dB @ w),
+                    dBwt=float(self._dB @ w_t))
 
     def _qw_fast(self, c, phi1):
-        Qw = -(c["Fd"] @ self.B + c["Fb"] @ self.Bb)
+        Qw = -(c["Fd"] @ c["Brow"] + c["Fb"] @ self.Bb)
         fr = None
         if self.mu:
             vals, slopes = self._fric_table(phi1)
@@ -562,7 +598,8 @@ class SlicedHalfMesh:
         st = self.stiffness
         ft = self._fric_table if self._fric_table is not None else st
         return (self.B, self.Bb, st.table, st.slope, st.cpr, self._fric_table is not None, ft.table, ft.slope,
-                float(self.mu), self._bf, self._bh, self._bt, float(self.half_backlash), float(self.damping_ratio_coef))
+                float(self.mu), self._bf, self._bh, self._bt, self._pos_table.table, self._pos_table.slope, self._dB,
+                float(self.half_backlash), float(self.damping_ratio_coef))
 
     def _kernel(self, t, q, q_t, want_jac, f_q=1.0, f_qt=0.0):
         from gearbox_mbs.contact.mesh_kernel import mesh_eval
@@ -603,12 +640,14 @@ class SlicedHalfMesh:
         friction weights ``fr`` (:meth:`_qw_fast`)."""
         cr = self.damping_ratio_coef
         kd, kb = c["kd"], c["kb"]
-        B, Bb = self.B, self.Bb
-        # dF/dw: effective rows (gap angle dependence in the spin columns) and the stiffness variation
+        B, Bb = c["Brow"], self.Bb
+        # dF/dw: effective rows (gap angle dependence in the spin columns), the stiffness variation and the
+        # rows' dependence on the contact position s̄(φ1)
         dFd = kd[:, None] * B
         dFd[:, 5] -= kd * c["dg1"]
         dFd[:, 11] -= kd * c["dg2"]
         dFd[:, 5] += c["dk"] * c["ind"] * (c["d"] + cr * c["d_t"])
+        dFd[:, 5] += kd * c["dsb"] * (c["dBw"] + cr * c["dBwt"])
         dFb = kb[:, None] * Bb
         dFb[:, 5] += kb * c["dgb1"]
         dFb[:, 11] += kb * c["dgb2"]
@@ -621,6 +660,7 @@ class SlicedHalfMesh:
         dFb_t[:, 5] += cr * kb * c["dgb1"]
         dFb_t[:, 11] += cr * kb * c["dgb2"]
         dQ_dw = -(B.T @ dFd + Bb.T @ dFb)
+        dQ_dw[:, 5] -= (c["Fd"] @ c["dsb"]) * self._dB
         dQ_dwt = -(B.T @ dFd_t + Bb.T @ dFb_t)
         if fr is not None:
             f, h, df, dh, fz, dfz = fr
@@ -751,7 +791,8 @@ class SlicedHalfMesh:
             gaps = np.array([self._kernel_gaps(pn[m, 0] + W[m, 5], pn[m, 1] + W[m, 11]) for m in range(len(t))])
         st = self.stiffness
         F, drive, back = slice_history(W, W_t, pn, on, self.B, self.Bb, st.table, st.slope, st.cpr,
-                                       float(self.half_backlash), float(self.damping_ratio_coef), gaps)
+                                       float(self.half_backlash), float(self.damping_ratio_coef), gaps,
+                                       self._pos_table.table, self._pos_table.slope, self._dB)
         n, nb = self.geometry.normal, self.geometry.normal_back
         cosb = np.hypot(n[0], n[1])
         fvec = (F * drive).sum(1)[:, None] * n[None, :] + (F * back).sum(1)[:, None] * nb[None, :]

@@ -82,14 +82,19 @@ def _lookup(tab, slope, cpr, phi1):
 
 
 @njit(cache=True)
-def _contact_small(w, wt, phi1, om1, om2, B, Bb, ktab, kslope, kcpr, has_fric, ftab, fslope, mu, bf, bh, bt, hb, cr,
-                   g, dg1, dg2, gb, dgb1, dgb2, want_jac, assume_contact=False):
+def _contact_small(w, wt, phi1, om1, om2, B0, Bb, ktab, kslope, kcpr, has_fric, ftab, fslope, mu, bf, bh, bt,
+                   ptab, pslope, dB, hb, cr, g, dg1, dg2, gb, dgb1, dgb2, want_jac, assume_contact=False):
     """Q_w (12,) and, if ``want_jac``, ∂Q_w/∂w, ∂Q_w/∂w_t (12, 12) of one half-mesh in small-motion coordinates.
 
-    ``assume_contact``: the Jacobian treats every slice not on its back flank as in drive-flank contact (a
-    Newton iteration matrix that stays good while the load builds up; the force is exact either way)."""
+    Drive-flank rows B0 + s̄_j dB with the contact positions s̄_j(φ1) from ``ptab``/``pslope`` (zeros: the
+    pitch point). ``assume_contact``: the Jacobian treats every slice not on its back flank as in drive-flank
+    contact (a Newton iteration matrix that stays good while the load builds up; the force is exact either way)."""
     k, dk = _lookup(ktab, kslope, kcpr, phi1)
-    S = B.shape[0]
+    sb, dsb = _lookup(ptab, pslope, kcpr, phi1)
+    S = B0.shape[0]
+    B = B0 + sb.reshape(S, 1) * dB.reshape(1, 12)
+    dBw = dB @ w
+    dBwt = dB @ wt
     d = B @ w - g
     db = Bb @ w + gb + 2.0 * hb
     d_t = B @ wt - dg1 * om1 - dg2 * om2
@@ -135,7 +140,7 @@ def _contact_small(w, wt, phi1, om1, om2, B, Bb, ktab, kslope, kcpr, has_fric, f
     dFd_t = (cr * kd).reshape(S, 1) * B
     dFb_t = (cr * kb).reshape(S, 1) * Bb
     for j in range(S):
-        dFd[j, 5] += -kd[j] * dg1[j] + dk[j] * ind[j] * (d[j] + cr * d_t[j])
+        dFd[j, 5] += -kd[j] * dg1[j] + dk[j] * ind[j] * (d[j] + cr * d_t[j]) + kd[j] * dsb[j] * (dBw + cr * dBwt)
         dFd[j, 11] += -kd[j] * dg2[j]
         dFb[j, 5] += kb[j] * dgb1[j] + dk[j] * inb[j] * (db[j] + cr * db_t[j])
         dFb[j, 11] += kb[j] * dgb2[j]
@@ -144,6 +149,7 @@ def _contact_small(w, wt, phi1, om1, om2, B, Bb, ktab, kslope, kcpr, has_fric, f
         dFb_t[j, 5] += cr * kb[j] * dgb1[j]
         dFb_t[j, 11] += cr * kb[j] * dgb2[j]
     dQ = -(B.T @ dFd + Bb.T @ dFb)
+    dQ[:, 5] -= (Fd @ dsb) * dB
     dQt = -(B.T @ dFd_t + Bb.T @ dFb_t)
     if has_fric:
         rowF = f @ dFd
@@ -158,19 +164,20 @@ def _contact_small(w, wt, phi1, om1, om2, B, Bb, ktab, kslope, kcpr, has_fric, f
 
 
 @njit(cache=True)
-def mesh_eval_small(w, wt, pn1, pn2, on1, on2, B, Bb, ktab, kslope, kcpr, has_fric, ftab, fslope, mu, bf, bh, bt, hb,
-                    cr, g, dg1, dg2, gb, dgb1, dgb2, want_jac, fq, fqt, assume_contact):
+def mesh_eval_small(w, wt, pn1, pn2, on1, on2, B, Bb, ktab, kslope, kcpr, has_fric, ftab, fslope, mu, bf, bh, bt,
+                    ptab, pslope, dB, hb, cr, g, dg1, dg2, gb, dgb1, dgb2, want_jac, fq, fqt, assume_contact):
     """Q_w (12,) and, if ``want_jac``, ``fq ∂(−Q_w)/∂w + fqt ∂(−Q_w)/∂w_t`` (12, 12) of one half-mesh whose
     coordinates are the small-motion vectors ``w``, ``wt`` (12,) (spin entries: deviations from the nominal
     angles ``pn1``, ``pn2`` [rad] at the nominal rates ``on1``, ``on2`` [rad/s])."""
     Qw, dQ, dQt = _contact_small(w, wt, pn1 + w[5], on1 + wt[5], on2 + wt[11], B, Bb, ktab, kslope, kcpr, has_fric,
-                                 ftab, fslope, mu, bf, bh, bt, hb, cr, g, dg1, dg2, gb, dgb1, dgb2, want_jac, assume_contact)
+                                 ftab, fslope, mu, bf, bh, bt, ptab, pslope, dB, hb, cr, g, dg1, dg2, gb, dgb1, dgb2,
+                                 want_jac, assume_contact)
     return Qw, -(fq * dQ + fqt * dQt)
 
 
 @njit(cache=True)
 def mesh_eval(q, qt, pn1, pn2, on1, on2, L1, L2, pref1, pref2, HX1, HY1, HX2, HY2, B, Bb,
-              ktab, kslope, kcpr, has_fric, ftab, fslope, mu, bf, bh, bt, hb, cr,
+              ktab, kslope, kcpr, has_fric, ftab, fslope, mu, bf, bh, bt, ptab, pslope, dB, hb, cr,
               g, dg1, dg2, gb, dgb1, dgb2, want_jac, fq, fqt, assume_contact):
     """Force (14,) and, if ``want_jac``, ``fq ∂(−Q)/∂q + fqt ∂(−Q)/∂q_t`` (14, 14) of one half-mesh on the
     Euler-parameter node coordinates ``q``, ``qt`` (14,) (``assume_contact``: see :func:`_contact_small`)."""
@@ -187,7 +194,8 @@ def mesh_eval(q, qt, pn1, pn2, on1, on2, L1, L2, pref1, pref2, HX1, HY1, HX2, HY
     wt[0] = qt[0]; wt[1] = qt[1]; wt[2] = qt[2]; wt[3] = r1[0]; wt[4] = r1[1]; wt[5] = r1[2]
     wt[6] = qt[7]; wt[7] = qt[8]; wt[8] = qt[9]; wt[9] = r2[0]; wt[10] = r2[1]; wt[11] = r2[2]
     Qw, dQ, dQt = _contact_small(w, wt, pn1 + e1, on1 + r1[2], on2 + r2[2], B, Bb, ktab, kslope, kcpr, has_fric,
-                                 ftab, fslope, mu, bf, bh, bt, hb, cr, g, dg1, dg2, gb, dgb1, dgb2, want_jac, assume_contact)
+                                 ftab, fslope, mu, bf, bh, bt, ptab, pslope, dB, hb, cr, g, dg1, dg2, gb, dgb1, dgb2,
+                                 want_jac, assume_contact)
     Q = np.empty(14)
     Q[0:3] = Qw[0:3]
     Q[3:7] = Qw[3:6] @ G1
@@ -218,7 +226,7 @@ def mesh_eval(q, qt, pn1, pn2, on1, on2, L1, L2, pref1, pref2, HX1, HY1, HX2, HY
 
 @njit(cache=True)
 def half_meshes_small(q, qt, idx, pn, on, B, Bb, ktab, kslope, kn, kcpr, has_fric, ftab, fslope, fn, mu, bf, bh,
-                      bt, hb, cr, gaps, want_jac, fq, fqt, assume_contact, f_out, jac_out):
+                      bt, ptab, pslope, dB, hb, cr, gaps, want_jac, fq, fqt, assume_contact, f_out, jac_out):
     """All half-meshes of a model in small-motion coordinates in one call.
 
     ``q``, ``qt`` (n,) the integrated coordinates; per half-mesh h: ``idx[h]`` (12,) its coordinates in ``q``,
@@ -243,7 +251,8 @@ def half_meshes_small(q, qt, idx, pn, on, B, Bb, ktab, kslope, kn, kcpr, has_fri
         fs = fslope[h, :nf]
         g = gaps[h]
         Qw, dQ, dQt = _contact_small(w, wt, pn[h, 0] + w[5], on[h, 0] + wt[5], on[h, 1] + wt[11], B[h], Bb[h],
-                                     kt, ks, kcpr[h], has_fric[h], ft, fs, mu[h], bf[h], bh[h], bt[h], hb[h], cr[h],
+                                     kt, ks, kcpr[h], has_fric[h], ft, fs, mu[h], bf[h], bh[h], bt[h],
+                                     ptab[h, :nk + 1], pslope[h, :nk], dB[h], hb[h], cr[h],
                                      g[0], g[1], g[2], g[3], g[4], g[5], want_jac, assume_contact)
         for r in range(12):
             f_out[idx[h, r]] += Qw[r]
@@ -252,12 +261,13 @@ def half_meshes_small(q, qt, idx, pn, on, B, Bb, ktab, kslope, kn, kcpr, has_fri
 
 
 @njit(cache=True)
-def slice_history(W, Wt, pn, on, B, Bb, ktab, kslope, kcpr, hb, cr, gaps):
+def slice_history(W, Wt, pn, on, B0, Bb, ktab, kslope, kcpr, hb, cr, gaps, ptab, pslope, dB):
     """Slice forces over time for post-processing: ``W``, ``Wt`` (N, 12) small-motion coordinates, ``pn``,
     ``on`` (N, 2) nominal angles [rad] and rates [rad/s], ``gaps`` (N, 6, S) or (1, 6, S) (constant). Returns
-    the slice forces F (N, S) [N] (drive flank > 0, back flank < 0) and the drive / back contact masks."""
+    the slice forces F (N, S) [N] (drive flank > 0, back flank < 0) and the drive / back contact masks; drive-flank
+    rows B0 + s̄ dB with the contact positions of ``ptab``/``pslope``."""
     N = W.shape[0]
-    S = B.shape[0]
+    S = B0.shape[0]
     F = np.zeros((N, S))
     drive = np.zeros((N, S), np.bool_)
     back = np.zeros((N, S), np.bool_)
@@ -268,6 +278,8 @@ def slice_history(W, Wt, pn, on, B, Bb, ktab, kslope, kcpr, hb, cr, gaps):
         om1 = on[m, 0] + wt[5]
         om2 = on[m, 1] + wt[11]
         k, dk = _lookup(ktab, kslope, kcpr, pn[m, 0] + w[5])
+        sb, dsb = _lookup(ptab, pslope, kcpr, pn[m, 0] + w[5])
+        B = B0 + sb.reshape(S, 1) * dB.reshape(1, 12)
         d = B @ w - g[0]
         db = Bb @ w + g[3] + 2.0 * hb
         d_t = B @ wt - g[1] * om1 - g[2] * om2

@@ -276,6 +276,7 @@ class Bearing:
 
 STIFFNESS_SHAPES = ("smooth", "constant", "mean")
 MESH_LAWS = ("sliced", "linear")
+CONTACT_POINTS = ("pitch", "load")
 
 
 @dataclass(frozen=True)
@@ -304,6 +305,9 @@ class Mesh:
     linear_stiffness : constant stiffness of the 'linear' law [N/m]
     stiffness_table : stiffness of the 'linear' law [N/m] at N equally spaced mesh phases i/N of the nominal
         pinion angle over one mesh cycle (i = 0 … N−1, from φ₁ = 0; periodic, linearly interpolated)
+    contact_point : where each slice's drive-flank normal force acts on the transverse line of action — 'pitch'
+        (the pitch point) or 'load' (the load-weighted position of the teeth in contact in that slice, weights
+        their single-pair stiffness shares; the tilting moments follow it); 'sliced' law only
     """
 
     name: str
@@ -320,10 +324,12 @@ class Mesh:
     law: str = "sliced"
     linear_stiffness: float | None = None
     stiffness_table: tuple | None = None
+    contact_point: str = "pitch"
 
     def __post_init__(self):
         check_name("name", self.name)
         check_name("pinion", self.pinion)
+        check_choice("contact_point", self.contact_point, CONTACT_POINTS)
         check_name("gear", self.gear)
         if self.pinion == self.gear:
             raise ParameterError("gear", self.gear, "must differ from the pinion")

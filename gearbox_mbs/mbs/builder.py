@@ -293,13 +293,35 @@ def mesh_laws(train: GearTrain, scenario: Scenario, layout: TrainLayout, compile
             J2 = layout.half_polar[(g2.name, lab)]
             m_e = 1.0 / (geom.rb1**2 / J1 + geom.rb2**2 / J2)
             c_ratio = 2 * m.damping_ratio * math.sqrt(m_e / k_half) / math.cos(geom.beta_b)
+            position = None
+            if m.contact_point == "load":
+                position = TabulatedStiffness(load_centroid_table(slices, hg.s_start, geom.p_bt, stiffness.N),
+                                              dphase)
             law = SlicedHalfMesh(hg, stiffness, gap, P_REF_Z, P_REF_Z, nominal_for(g1.shaft, g2.shaft),
                                  damping_ratio_coef=c_ratio, half_backlash=bn, mu=m.friction,
                                  s_eps=m.friction_smoothing, spin_sign=float(drive_sign), compiled=compiled,
-                                 jacobian_assumes_contact=True)
+                                 jacobian_assumes_contact=True, contact_position=position)
             half_meshes.append(HalfMeshHandle(m.name, lab, law, layout.gear_half_nodes[(g1.name, lab)],
                                               layout.gear_half_nodes[(g2.name, lab)]))
     return half_meshes, float(f_mesh or 0.0)
+
+
+def load_centroid_table(slices: HelixSlices, s_start: float, p_bt: float, n_table: int) -> np.ndarray:
+    """Load-weighted contact position of every slice along the transverse line of action [m] from the pitch
+    point, (n_table, S) at the mesh phases i / n_table: s̄_j = s_start + p_bt Σ_m f(u_m) u_m / Σ_m f(u_m), u_m the
+    positions of the teeth in contact in base pitches from the start of contact ``s_start`` [m] and f their
+    single-pair stiffness shape (the load share of each pair at a common deflection); ``p_bt`` [m]."""
+    shape = slices._shape
+    pj = slices.slice_phase(np.arange(n_table) / n_table)                # (n_table, S) [cycles]
+    fr = pj - np.floor(pj)
+    num = np.zeros_like(fr)
+    den = np.zeros_like(fr)
+    for m in range(shape.n_terms):
+        f = shape.f(fr + m)
+        num += f * (fr + m)
+        den += f
+    u = np.where(den > 0.0, num / np.where(den > 0.0, den, 1.0), 0.5 * shape.ea)
+    return s_start + p_bt * u
 
 
 def _linear_spur_law(mesh, geom, gears, shafts, drive_sign: int, layout: TrainLayout, nominal) -> HalfMeshHandle:

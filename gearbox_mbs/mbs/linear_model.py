@@ -369,7 +369,7 @@ class LinearForces:
                  kn=np.zeros(H, np.int64), kcpr=np.zeros(H), has_fric=np.zeros(H, np.bool_),
                  ftab=np.zeros((H, nf + 1, 3 * S)), fslope=np.zeros((H, nf, 3 * S)), fn=np.ones(H, np.int64),
                  mu=np.zeros(H), bf=np.zeros((H, 12)), bh=np.zeros((H, 12)), bt=np.zeros((H, 12)), hb=np.zeros(H),
-                 cr=np.zeros(H),
+                 cr=np.zeros(H), ptab=np.zeros((H, nk + 1, S)), pslope=np.zeros((H, nk, S)), dB=np.zeros((H, 12)),
                  gaps=np.zeros((H, 6, S)), ratios=np.zeros((H, 2)), has_gap=[law.gap is not None for law in laws])
         lay = self.model.layout
         for h, (law, hm) in enumerate(zip(laws, self._handles)):
@@ -385,6 +385,12 @@ class LinearForces:
                     P["ftab"][h, :ft.N + 1, part * S:part * S + s] = ft.table[:, part * s:(part + 1) * s]
                     P["fslope"][h, :ft.N, part * S:part * S + s] = ft.slope[:, part * s:(part + 1) * s]
             P["mu"][h], P["bf"][h], P["bh"][h], P["bt"][h] = law.mu, law._bf, law._bh, law._bt
+            P["dB"][h] = law._dB
+            if law.contact_position is not None:         # the same phases as the stiffness table
+                pt = law.contact_position
+                if pt.N != st.N:
+                    raise ValueError("contact_position needs as many table rows as the stiffness table")
+                P["ptab"][h, :pt.N + 1, :s], P["pslope"][h, :pt.N, :s] = pt.table, pt.slope
             P["hb"][h], P["cr"][h] = law.half_backlash, law.damping_ratio_coef
             P["ratios"][h] = lay.ratios[hm.node1[0]], lay.ratios[hm.node2[0]]
         P["assume"] = bool(laws[0].jacobian_assumes_contact)
@@ -403,7 +409,8 @@ class LinearForces:
         f = np.zeros(self.n)
         jac = np.empty((len(self.meshes), 12, 12)) if want_jac else np.empty((0, 12, 12))
         half_meshes_small(q, q_t, P["idx"], pn, on, P["B"], P["Bb"], P["ktab"], P["kslope"], P["kn"], P["kcpr"],
-                          P["has_fric"], P["ftab"], P["fslope"], P["fn"], P["mu"], P["bf"], P["bh"], P["bt"], P["hb"], P["cr"],
+                          P["has_fric"], P["ftab"], P["fslope"], P["fn"], P["mu"], P["bf"], P["bh"], P["bt"], P["ptab"],
+                          P["pslope"], P["dB"], P["hb"], P["cr"],
                           P["gaps"], want_jac, float(f_q), float(f_qt), P["assume"], f, jac)
         return f, jac
 

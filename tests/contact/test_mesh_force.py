@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from gearbox_mbs.contact.mesh_force import SlicedHalfMesh, half_mesh_geometry, reference_map, tilt_spin
+from gearbox_mbs.contact.mesh_force import SlicedHalfMesh, TabulatedStiffness, half_mesh_geometry, reference_map, tilt_spin
 from helpers import P_REF, fd_jacobians, q_from
 
 # seed-002 like pair (z 25/32, mn 25 mm, β 26°, αn 20°), standard involute relations written out here
@@ -244,3 +244,69 @@ def test_node_laws_jacobians_match_finite_differences():
                     Jfd[:, i] = -(law.force(t, q, qt + d) - law.force(t, q, qt - d)) / (2 * h)
             scale = max(np.abs(Jfd).max(), 1.0)
             assert np.abs(J - Jfd).max() < 1e-5 * scale, type(law).__name__
+
+
+def _positions(phi1):
+    """A smooth made-up contact-position table s̄_j(φ1) [m] (±20 mm over a mesh cycle, slice-dependent)."""
+    ph = np.arange(256) / 256
+    return TabulatedStiffness(0.02 * np.sin(2 * np.pi * (ph[:, None] + ZETA[None, :] / 0.3)), phi1)
+
+
+@pytest.mark.parametrize("e1", [3e-5, -2e-3])   # drive-flank contact / back-flank contact
+def test_contact_position_jacobian_and_paths(e1):
+    """Load-weighted contact positions: the analytic Jacobian against finite differences (fast and reference
+    paths), and the fast path against the reference path."""
+    tab = TabulatedStiffness.from_function(lambda ph: np.array([k_var(p * 2 * np.pi / Z1)[0] for p in ph]), S,
+                                           Z1 / (2 * np.pi), n_table=256)
+    el = element(stiffness=tab, contact_position=_positions(Z1 / (2 * np.pi)))
+    rng = np.random.default_rng(2)
+    t = 0.0123
+    q, qt = state(rng, t, e1, 0.0)
+    J, Jt = el.jacobian(t, q, qt, 1.0, 0.0), el.jacobian(t, q, qt, 0.0, 1.0)
+    Jfd, Jtfd = fd_jacobians(el, t, q, qt)
+    assert np.max(np.abs(J - Jfd)) < 1e-5 * np.max(np.abs(J))
+    assert np.max(np.abs(Jt - Jtfd)) < 1e-5 * np.max(np.abs(Jt))
+    np.testing.assert_allclose(el.force(t, q, qt), el.force_reference(t, q, qt), rtol=1e-5,
+                               atol=1e-6 * np.abs(el.force(t, q, qt)).max())
+    Jr = el.jacobian_reference(t, q, qt, 0.7, 0.3)
+    np.testing.assert_allclose(el.jacobian(t, q, qt, 0.7, 0.3), Jr, rtol=1e-4, atol=1e-4 * np.abs(Jr).max())
+
+
+def test_contact_position_moves_the_normal_force_along_the_line_of_action():
+    """With every slice at s̄ = 15 mm, the generalised force of half 2 is the normal force at P + s̄ t + ζ e_z
+    (moment by explicit cross products); the spin moments (±r_b cos β_b ΣF) are unchanged."""
+    sbar = 0.015
+    const = TabulatedStiffness(np.full((4, S), sbar), Z1 / (2 * np.pi))
+    kw = dict(gap=None, mu=0.0, damping_ratio_coef=0.0, stiffness=TabulatedStiffness(np.full((4, S), 1e9), Z1 / (2 * np.pi)))
+    pitch, moved = element(**kw), element(contact_position=const, **kw)
+    w, wt = np.zeros(12), np.zeros(12)
+    w[5] = 2e-5
+    Qp, Qm = pitch.force_small(0.0, w, wt), moved.force_small(0.0, w, wt)
+    np.testing.assert_allclose(Qm[[0, 1, 2, 5, 6, 7, 8, 11]], Qp[[0, 1, 2, 5, 6, 7, 8, 11]], rtol=1e-12)
+    ez, ec = np.array([0.0, 0.0, 1.0]), np.array([1.0, 0.0, 0.0])
+    t_dir = np.sin(ALPHA_T) * ec + np.cos(ALPHA_T) * np.cross(ez, ec)
+    n = np.cos(BETA_B) * t_dir + np.sin(BETA_B) * ez
+    c2 = np.array([A, 0.0, 0.245])
+    P = np.array([0.0, 0.0, 0.245]) + R1 * ec
+    F = 1e9 * RB1 * np.cos(BETA_B) * 2e-5
+    m2 = sum(np.cross(P + sbar * t_dir + z * ez - c2, F * n) for z in ZETA)
+    np.testing.assert_allclose(Qm[9:12], m2, rtol=1e-9, atol=1e-9 * F)
+    assert np.abs(Qm[9:11] - Qp[9:11]).max() > 1e-3 * F         # the tilting moment did move
+
+
+@pytest.mark.slow        # compiles the numba kernels on first use
+def test_compiled_kernel_with_contact_positions_equals_numpy_path():
+    tab = TabulatedStiffness.from_function(lambda ph: np.array([k_var(p * 2 * np.pi / Z1)[0] for p in ph]), S,
+                                           Z1 / (2 * np.pi), n_table=256)
+    pos = _positions(Z1 / (2 * np.pi))
+    rng = np.random.default_rng(8)
+    t = 0.0047
+    q, qt = state(rng, t, 3e-5, 0.0)
+    a, b = element(stiffness=tab, contact_position=pos), element(stiffness=tab, contact_position=pos, compiled=True)
+    np.testing.assert_allclose(b.force(t, q, qt), a.force(t, q, qt), rtol=1e-10, atol=1e-9)
+    np.testing.assert_allclose(b.jacobian(t, q, qt, 0.6, 0.4), a.jacobian(t, q, qt, 0.6, 0.4), rtol=1e-9, atol=1e-3)
+    W = rng.normal(scale=2e-6, size=(5, 12))
+    W[:, 5] += 3e-5
+    Wt = rng.normal(scale=1e-4, size=(5, 12))
+    ca, cb = a.channels_small(np.linspace(0, 0.01, 5), W, Wt), b.channels_small(np.linspace(0, 0.01, 5), W, Wt)
+    np.testing.assert_allclose(cb["slice_force"], ca["slice_force"], rtol=1e-9, atol=1e-6)

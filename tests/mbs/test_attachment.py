@@ -21,6 +21,7 @@ from gearbox_mbs.geometry.involute import pair_geometry
 from gearbox_mbs.inputs.train import GearOnShaft
 from gearbox_mbs.mbs.builder import drive_gains, train_layout
 from gearbox_mbs.mbs.linear_model import assemble_linear_model
+from gearbox_mbs.simulation import Simulation
 
 GEARS = ("pinion", "gear")
 
@@ -168,8 +169,6 @@ def test_face_attachment_runs_in_both_formulations_alike():
     """The two formulations (independent kinematics, shared sections) agree with the face tie, on the normal,
     total contact and friction force."""
     gb, sc = baseline.gearbox("test"), baseline.scenario("test")
-    from gearbox_mbs.simulation import Simulation
-
     for g in GEARS:
         gb = gb.replace_item("gears", g, attachment="face")
     out = {f: Simulation(gb, sc, quiet=True, formulation=f).run() for f in ("linear", "nonlinear")}

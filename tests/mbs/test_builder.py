@@ -8,6 +8,9 @@ import numpy as np
 import pytest
 
 from gearbox_mbs.geometry.involute import pair_geometry
+from gearbox_mbs.geometry.iso6336 import iso6336_stiffness
+from gearbox_mbs.geometry.slices import HelixSlices
+from gearbox_mbs.mbs.builder import load_centroid_table
 from helpers import mean_mesh_and_bearing_forces
 from gearbox_mbs.inputs.train import Shaft, ShaftSegment
 from gearbox_mbs.post.results import Results
@@ -208,3 +211,21 @@ def test_friction_loss_matches_ohlendorf_gear_loss_factor(static_run):
     H_V = math.pi * (u + 1) / (25 * u * math.cos(g.beta_b)) * (1 - g.eps_alpha + e1**2 + e2**2)
     # 10 %: the smoothed sign (5 mm … 0.5 mm near the pitch point) and the discrete slices
     assert loss == pytest.approx(mu * H_V, rel=0.10)
+
+
+def test_load_centroid_of_equal_shares_is_the_mean_tooth_position():
+    """'constant' single-pair shape: every pair in contact carries the same share, so the load-weighted contact
+    position of a slice is the mean of the positions s_k = s_start + (frac(φ_j) + k) p_bt ≤ s_end of its teeth."""
+    pair = seed.gearbox().gear_pair(seed.gearbox().meshes[0])
+    geo = pair_geometry(pair)
+    sl = HelixSlices(geo, 7, iso6336_stiffness(pair, geometry=geo).k_mean, 1, 0.0, "constant")
+    s_start = -(np.sqrt((0.5 * geo.da2) ** 2 - geo.rb2**2) - 0.5 * geo.dw2 * np.sin(geo.alpha_wt))
+    s_end = np.sqrt((0.5 * geo.da1) ** 2 - geo.rb1**2) - 0.5 * geo.dw1 * np.sin(geo.alpha_wt)
+    n = 64
+    tab = load_centroid_table(sl, s_start, geo.p_bt, n)
+    pj = sl.slice_phase(np.arange(n) / n)
+    for i in range(n):
+        for j in range(7):
+            s = s_start + (pj[i, j] % 1.0 + np.arange(4)) * geo.p_bt
+            s = s[s <= s_end + 1e-12]
+            assert tab[i, j] == pytest.approx(s.mean(), abs=1e-9)
