@@ -345,14 +345,26 @@ def _flank_of(dev: HalfDeviation, slices: HelixSlices) -> ResolvedFlank | None:
     return ResolvedFlank(dev.flank_modification, slices.geometry) if dev.modification else None
 
 
+_PAIRS_LAST: dict = {}
+
+
 def _pairs_at(slices: HelixSlices, mesh_phase: float):
     """:func:`pair_weights` with the roll lengths (ρ1, ρ2) [m] of the pairs and the weight sums (S,)
-    (Σ w, with 1 where it vanishes, and Σ dw/dφ)."""
+    (Σ w, with 1 where it vanishes, and Σ dw/dφ); the last phase of each slices object is remembered (the
+    mesh element asks for the force and the Jacobian at the same state). The arrays are shared: read only."""
+    key = id(slices)
+    hit = _PAIRS_LAST.get(key)
+    if hit is not None and hit[0] is slices and hit[1] == mesh_phase:
+        return hit[2]
     u, pair, w, dw = pair_weights(slices, mesh_phase)
     rho1, rho2 = roll_lengths(slices.geometry, u)
     sw = w.sum(axis=1)
     ok = sw > 1e-12
-    return pair, w, dw, rho1, rho2, ok, np.where(ok, sw, 1.0), dw.sum(axis=1)
+    out = (pair, w, dw, rho1, rho2, ok, np.where(ok, sw, 1.0), dw.sum(axis=1))
+    if len(_PAIRS_LAST) > 256:
+        _PAIRS_LAST.clear()
+    _PAIRS_LAST[key] = (slices, float(mesh_phase), out)
+    return out
 
 
 def _weighted_profile_gap(flank: ResolvedFlank, slices: HelixSlices, mesh_phase: float, pairs=None):
