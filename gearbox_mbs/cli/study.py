@@ -32,6 +32,9 @@ def add_arguments(parser) -> None:
                              "the housing walls: first mode ~2x too high, only for quick checks)")
     parser.add_argument("--housing-damping", type=float, default=None, metavar="ZETA",
                         help="modal damping ratio of every housing mode [-] (default 0.02; 1 %% = 0.01)")
+    parser.add_argument("--gear-attachment", default="node", choices=["node", "face", "face_hub"],
+                        help="how the gear halves grip their shafts: node (default; one shaft node each), face "
+                             "(RBE2-like over the face width), face_hub (face, and the gear bodies join the halves)")
     parser.add_argument("--cases", default="all",
                         help="comma-separated case names, 'all' (default) and/or 'tilt_sweep'")
     parser.add_argument("--t-end", type=float, default=None,
@@ -60,6 +63,7 @@ def run(args) -> int:
         expand_cases(args.cases)
         settings = StudySettings(level=args.level, housing=args.housing, t_end=args.t_end,
                                  housing_element=element, formulation=args.formulation,
+                                 gear_attachment=args.gear_attachment,
                                  **({} if args.housing_damping is None else
                                     {"housing_damping_ratio": args.housing_damping}))
     except ParameterError as err:

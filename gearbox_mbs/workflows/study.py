@@ -29,6 +29,7 @@ from pathlib import Path
 import numpy as np
 
 from gearbox_mbs.catalog import load_scenario
+from gearbox_mbs.catalog.gearboxes import seed002_gearbox as seed_gearbox
 from gearbox_mbs.errors import check_bool, check_choice, check_int, check_real, ParameterError
 from gearbox_mbs.fem.housing import load_housing
 from gearbox_mbs.geometry.deviations import HalfDeviation
@@ -138,6 +139,8 @@ class StudySettings:
         housing walls). Stored resolved (None for the rigid housing), so runs of two elements never share a table.
     formulation : 'linear' (default: linear FE rotors + nonlinear meshes, condensed; validated against the
         nonlinear one in validation/linear_formulation.md) or 'nonlinear' (geometrically exact spinning beams)
+    gear_attachment : 'node' (default), 'face' or 'face_hub' — how the gear halves grip their shafts
+        (:func:`gearbox_mbs.catalog.gearboxes.seed002_gearbox.with_attachment`)
     housing_damping_ratio : modal damping ratio of every housing mode [-] (default
         :data:`gearbox_mbs.mbs.housing.HOUSING_DAMPING_RATIO`, 2 %)
     t_end : simulated time [s]; None = the level's default (:data:`LEVEL_DEFAULTS`)
@@ -152,9 +155,11 @@ class StudySettings:
     housing_element: str | None = None
     formulation: str = "linear"
     housing_damping_ratio: float = HOUSING_DAMPING_RATIO
+    gear_attachment: str = "node"
 
     def __post_init__(self):
         check_choice("level", self.level, LEVELS)
+        check_choice("gear_attachment", self.gear_attachment, seed_gearbox.ATTACHMENTS)
         object.__setattr__(self, "housing_damping_ratio", check_real(
             "housing_damping_ratio", self.housing_damping_ratio, 0.0, 1.0, hi_open=True))
         check_choice("formulation", self.formulation, FORMULATIONS)
@@ -223,6 +228,7 @@ def finished(path: Path, settings: StudySettings) -> bool:
 def run_case(name: str, settings: StudySettings, out_dir, quiet: bool = True) -> dict:
     """Run one case and save ``OUT/<name>.npz`` (also when it failed: status 'failed' with partial data)."""
     gb, sc = case_setup(name, settings.level)
+    gb = seed_gearbox.with_attachment(gb, settings.gear_attachment)
     sc = sc.with_(t_end=settings.t_end, steady_start=settings.steady_start)
     t0 = time.perf_counter()
     housing = settings.housing
@@ -243,7 +249,8 @@ def sweep_case(params: dict, seed: int) -> dict:
     s = StudySettings(level=params["level"], housing=params["housing"], t_end=params["t_end"],
                       steady_start=params["steady_start"], housing_element=params.get("housing_element"),
                       formulation=params.get("formulation", "linear"),
-                      housing_damping_ratio=params.get("housing_damping_ratio", HOUSING_DAMPING_RATIO))
+                      housing_damping_ratio=params.get("housing_damping_ratio", HOUSING_DAMPING_RATIO),
+                      gear_attachment=params.get("gear_attachment", "node"))
     info = run_case(params["case"], s, params["out_dir"], quiet=True)
     if info["status"] != "ok":
         raise RuntimeError(f"case {params['case']} failed: {info['message']}")
@@ -610,7 +617,8 @@ def table_markdown(rows: list[dict], settings: StudySettings | None = None, wall
     lines = []
     if settings is not None:
         damp = "" if settings.housing == "rigid" else f", housing modes damped at ζ = {100 * settings.housing_damping_ratio:g} %"
-        lines.append(f"Study run: level `{settings.level}`, housing `{_housing_label(settings)}`{damp}, "
+        lines.append(f"Study run: level `{settings.level}`, housing `{_housing_label(settings)}`{damp}, gear "
+                     f"attachment `{settings.gear_attachment}`, "
                      f"{settings.formulation} formulation, t_end {settings.t_end:g} s, steady-state window from "
                      f"{settings.steady_start:g} s.\n")
     lines += ["| quantity | case | seed | ours | ours L | ours R | unit | reason where they differ |",
@@ -696,8 +704,9 @@ def figure_gmf(metrics: dict, settings: StudySettings | None = None):
         a.grid(axis="y", alpha=0.3, which="both")
     if settings is not None:
         damp = "" if settings.housing == "rigid" else f", ζ_housing {100 * settings.housing_damping_ratio:g} %"
-        fig.suptitle(f"seed 002/003 study — level {settings.level}, {settings.formulation} formulation, housing "
-                     f"{_housing_label(settings)}{damp}, t_end {settings.t_end:g} s", fontsize=10)
+        fig.suptitle(f"seed 002/003 study — level {settings.level}, {settings.formulation} formulation, gear "
+                     f"attachment {settings.gear_attachment}, housing {_housing_label(settings)}{damp}, "
+                     f"t_end {settings.t_end:g} s", fontsize=10)
     return fig
 
 
@@ -955,6 +964,7 @@ def _run_parallel(todo, settings: StudySettings, out: Path, workers: int, quiet:
                                    "steady_start": settings.steady_start, "out_dir": str(out.resolve()),
                                    "formulation": settings.formulation,
                                    "housing_damping_ratio": settings.housing_damping_ratio,
+                                   "gear_attachment": settings.gear_attachment,
                                    **({"housing_element": settings.housing_element}
                                       if settings.housing_element is not None else {})},
                           "list": {"case": list(todo)}})

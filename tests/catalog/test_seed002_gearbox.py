@@ -76,3 +76,5 @@ def test_palmgren_set_and_bad_choice():
     assert seed.bearing_stiffnesses("nominal") == (3.0e9, 3.5e9, 0.6e9)
     with pytest.raises(ParameterError, match="bearing_stiffness"):
         seed.gearbox(bearing_stiffness="catalogue")
+    with pytest.raises(ParameterError, match="gear_attachment"):
+        seed.with_attachment(seed.gearbox(), "glued")

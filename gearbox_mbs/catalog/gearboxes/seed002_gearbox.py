@@ -88,6 +88,24 @@ ROLLERS = {"input": (23, 0.050, 7.2), "output": (24, 0.050, 7.2)}
 STIFFNESS_SETS = ("nominal", "palmgren")
 
 
+#: gear attachments of :func:`with_attachment`: 'node' (each half a rigid body on one shaft node, the halves
+#: joined through the shaft), 'face' (RBE2-like over each half's face width, as the seed's FE model attaches
+#: them), 'face_hub' ('face' plus the gear bodies as hubs of :data:`HUB_DIAMETERS` joining the halves)
+ATTACHMENTS = ("node", "face", "face_hub")
+#: hub diameters [m]: the integral pinion's root diameter, and a stated gear body below the gear's root
+#: diameter (0.828 m) — validation/gear_attachment.md
+HUB_DIAMETERS = {"pinion": 0.633, "gear": 0.80}
+
+
+def with_attachment(train: GearTrain, kind: str = "node") -> GearTrain:
+    """``train`` (the seed gearbox) with both gears attached as ``kind`` (:data:`ATTACHMENTS`)."""
+    check_choice("gear_attachment", kind, ATTACHMENTS)
+    for g in ("pinion", "gear"):
+        train = train.replace_item("gears", g, attachment="node" if kind == "node" else "face",
+                                   hub_diameter=HUB_DIAMETERS[g] if kind == "face_hub" else None)
+    return train
+
+
 def bearing_stiffnesses(kind: str = "nominal") -> tuple[float, float, float]:
     """(radial input, radial output, axial of the fixed input bearing) [N/m] of the stiffness set ``kind``."""
     check_choice("bearing_stiffness", kind, STIFFNESS_SETS)
