@@ -7,6 +7,7 @@ routes to the same static TE); the slices' own strip integrals (identity); the u
 (identity); Harris's design-load closed form (independent, literature); central finite differences.
 """
 
+import json
 import math
 
 import numpy as np
@@ -21,6 +22,7 @@ from gearbox_mbs.geometry.slices import HelixSlices, herringbone_slices
 from gearbox_mbs.geometry.tooth_modifications import (FlankModification, iso1328_pitch_deviations,
                                                       profile_layout, symmetric_modifications)
 from gearbox_mbs.inputs.gears import GearPair, HelicalGear
+from gearbox_mbs.io import strict_json_dumps
 
 T1 = 560e3 * 25 / 32   # seed 002/003 pinion torque [N·m]
 UM = 1e-6
@@ -178,3 +180,7 @@ def test_modification_checks():
     assert dev.modification == (("tip_relief", 30 * UM),)
     assert dev.flank_modification == mod
     assert HalfDeviation("pinion", "R", modification=dict(dev.modification)) == dev
+    # the results metadata stores HalfDeviation.__dict__ as JSON: it reads back into the same deviation
+    pitched = HalfDeviation("gear", "L", modification=FlankModification("gear", "L", tip_relief=2e-5,
+                                                                        pitch_deviation=(1e-6, -2e-6) * 16))
+    assert HalfDeviation(**json.loads(strict_json_dumps(pitched.__dict__))) == pitched
