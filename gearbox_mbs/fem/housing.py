@@ -166,6 +166,12 @@ def rbe2_transformation(mesh: TetMesh, clamped: str | None = BASE_NAME, rigid_se
     return T, index
 
 
+#: below this many (constrained) DOF ``full_fe_frequencies(solver="auto")`` takes SuperLU: PARDISO's set-up (≈ 1 s)
+#: dominates small problems (coarse tet4, 5.4k DOF: SuperLU 0.3 s, PARDISO 1.1–1.5 s; coarse tet10, 33k DOF: both
+#: 3–7 s; full tet10, 183k DOF: PARDISO 78 s against SciPy's eigsh 868 s, validation/housing.md)
+SMALL_FE_DOF = 20000
+
+
 def full_fe_frequencies(mesh: TetMesh, n: int = 10, material: Material = SEED002_STEEL,
                         clamped: str | None = BASE_NAME, rigid_sets=SEAT_NAMES, matrices=None,
                         centres: dict | None = None, solver: str = "auto") -> np.ndarray:
@@ -173,7 +179,7 @@ def full_fe_frequencies(mesh: TetMesh, n: int = 10, material: Material = SEED002
 
     The shift-invert operator is factorised by the fastest installed sparse solver
     (:func:`gearbox_mbs.fem.craig_bampton.eigsh_spd`: PARDISO, CHOLMOD, else SciPy's SuperLU with a symmetric
-    ordering), as in the Craig–Bampton reduction.
+    ordering), as in the Craig–Bampton reduction; below :data:`SMALL_FE_DOF` by SuperLU.
 
     Parameters
     ----------
@@ -184,13 +190,16 @@ def full_fe_frequencies(mesh: TetMesh, n: int = 10, material: Material = SEED002
     rigid_sets : node sets made rigid (RBE2, massless master) as in the reduced model; ``()`` for none
     matrices : optional precomputed (K [N/m], M [kg])
     centres : name → RBE2 reference point [m] (default: area-weighted centre of the set)
-    solver : ``"auto"`` or one of :data:`gearbox_mbs.fem.craig_bampton.SOLVERS`
+    solver : ``"auto"`` or one of :data:`gearbox_mbs.fem.craig_bampton.SOLVERS` (any installed one gives the
+        same frequencies to round-off)
     """
     K, M = matrices if matrices is not None else stiffness_mass(mesh.points, mesh.tets, material)
     if clamped is not None or len(rigid_sets):
         T, _ = rbe2_transformation(mesh, clamped, tuple(rigid_sets), centres)
         K, M = (T.T @ K @ T), (T.T @ M @ T)
     sigma = 0.0 if clamped is not None else -(2 * np.pi * 10.0) ** 2  # free: shift below the rigid modes
+    if solver == "auto" and K.shape[0] < SMALL_FE_DOF:
+        solver = "superlu"
     lam = eigsh_spd(K.tocsr(), M.tocsr(), n, sigma=sigma, solver=solver, return_eigenvectors=False)
     return np.sqrt(np.clip(np.sort(lam), 0, None)) / (2 * np.pi)
 

@@ -6,10 +6,12 @@ import meshio
 import numpy as np
 from helpers import housing_system as _system
 import pytest
+from scipy.sparse.linalg import eigsh
 
 from gearbox_mbs.fem import housing as fh
-from gearbox_mbs.fem.craig_bampton import reduce_housing
+from gearbox_mbs.fem.craig_bampton import available_solvers, reduce_housing
 from gearbox_mbs.fem.mesh import SEAT_NAMES, MeshError, load_mesh, tet_volumes
+from gearbox_mbs.fem.tet_fe import stiffness_mass
 
 A_CENTRE = 0.79270                      # m_n (z1+z2) / (2 cos β) = 25 mm · 57 / (2 cos 26°)
 SEAT_POS = {"seat-input-fixed": (0.0, -0.65), "seat-input-floating": (0.0, 0.65),
@@ -132,22 +134,21 @@ def test_free_housing_has_six_rigid_body_modes(coarse_mesh):
     assert np.all(f[:6] < 1e-3 * f[6]) and f[6] > 50.0
 
 
-def test_full_fe_frequencies_agree_with_scipy_eigsh_for_every_solver(coarse_mesh):
-    """Two methods on the same K, M (base clamped, seats RBE2): SciPy's eigsh with its own SuperLU, and the
-    shift-invert driver with each installed factorisation; both converge ARPACK to machine precision, so the
+#: the factorisation "auto" takes on the coarse tet4 mesh (below SMALL_FE_DOF) in the default run, the others slow
+FE_SOLVERS = [pytest.param(s, marks=() if s == "superlu" else pytest.mark.slow) for s in available_solvers()]
+
+
+@pytest.mark.parametrize("solver", FE_SOLVERS)
+def test_full_fe_frequencies_agree_with_scipy_eigsh(coarse_mesh, solver):
+    """Two methods on the same K, M (base clamped, seats RBE2): SciPy's eigsh with its own SuperLU (COLAMD), and
+    the shift-invert driver with the given factorisation; both converge ARPACK to machine precision, so the
     frequencies agree to round-off (1e-9 relative: measured ≈ 1e-13 on this mesh)."""
-    from scipy.sparse.linalg import eigsh
-
-    from gearbox_mbs.fem.craig_bampton import available_solvers
-    from gearbox_mbs.fem.tet_fe import stiffness_mass
-
     K, M = stiffness_mass(coarse_mesh.points, coarse_mesh.tets, fh.SEED002_STEEL)
     T, _ = fh.rbe2_transformation(coarse_mesh)
     lam = eigsh((T.T @ K @ T).tocsc(), k=6, M=(T.T @ M @ T).tocsc(), sigma=0.0, return_eigenvectors=False)
     f_ref = np.sqrt(np.sort(lam)) / (2 * np.pi)
-    for solver in available_solvers():
-        f = fh.full_fe_frequencies(coarse_mesh, n=6, matrices=(K, M), solver=solver)
-        assert np.allclose(f, f_ref, rtol=1e-9, atol=0), solver
+    f = fh.full_fe_frequencies(coarse_mesh, n=6, matrices=(K, M), solver=solver)
+    assert np.allclose(f, f_ref, rtol=1e-9, atol=0)
 
 
 def test_reduced_frequencies_match_full_fe_within_one_percent(coarse, coarse_mesh):

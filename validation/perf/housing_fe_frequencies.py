@@ -27,7 +27,7 @@ import time
 import numpy as np
 
 from gearbox_mbs.fem.craig_bampton import resolve_solver
-from gearbox_mbs.fem.housing import full_fe_frequencies, load_tet_mesh, rbe2_transformation
+from gearbox_mbs.fem.housing import full_fe_frequencies, load_tet_mesh, rbe2_transformation, SMALL_FE_DOF
 from gearbox_mbs.fem.mesh import BASE_NAME, SEAT_NAMES, surface_node_weights, to_quadratic_mesh
 from gearbox_mbs.fem.tet_fe import stiffness_mass
 from gearbox_mbs.inputs.material import SEED002_STEEL
@@ -66,10 +66,14 @@ def main(argv=None) -> dict:
     p.add_argument("--json", action="store_true", help="print the result as one JSON object at the end")
     args = p.parse_args(argv)
 
-    out = {"uptime": [uptime()], "mesh": args.mesh, "element": args.element, "solver": resolve_solver(args.solver)}
+    out = {"uptime": [uptime()], "mesh": args.mesh, "element": args.element}
     mesh = load_tet_mesh(args.mesh)
     if args.element == "tet10":
         mesh = to_quadratic_mesh(mesh)
+    n_constrained = rbe2_transformation(mesh, BASE_NAME, SEAT_NAMES)[0].shape[1]
+    # the factorisation B uses (full_fe_frequencies: SuperLU below SMALL_FE_DOF when "auto")
+    out["solver"] = ("superlu" if args.solver == "auto" and n_constrained < SMALL_FE_DOF
+                     else resolve_solver(args.solver))
     (K, M), fe_s, _ = timed(lambda: stiffness_mass(mesh.points, mesh.tets, SEED002_STEEL))
     centres = {s: surface_node_weights(mesh, mesh.node_sets[s]) @ mesh.points[mesh.node_sets[s]] for s in SEAT_NAMES}
     out.update(n_nodes=int(mesh.n_nodes), n_dof=int(3 * mesh.n_nodes), fe_matrices_s=fe_s)
