@@ -13,6 +13,7 @@ import math
 import numpy as np
 import pytest
 
+from gearbox_mbs.contact.mesh_force import SlicedHalfMesh, half_mesh_geometry
 from gearbox_mbs.errors import ParameterError
 from gearbox_mbs.geometry.deviations import (HalfDeviation, modification_deviations, modification_gap, pair_weights,
                                              slice_gap, slice_gap_flanks)
@@ -184,3 +185,52 @@ def test_modification_checks():
     pitched = HalfDeviation("gear", "L", modification=FlankModification("gear", "L", tip_relief=2e-5,
                                                                         pitch_deviation=(1e-6, -2e-6) * 16))
     assert HalfDeviation(**json.loads(strict_json_dumps(pitched.__dict__))) == pitched
+
+
+# ------------------------------------------------------------------------------------- the mesh element itself
+def test_mesh_element_force_at_the_loaded_ste_balances_the_torque(seed002_pair):
+    """Route through the dynamic element: a single helix with tip relief, crowning and pitch deviations. The
+    pinion of ``SlicedHalfMesh`` (the gap callable built as the builder builds it) is turned by the loaded
+    STE x(φ) of ``loaded_contact`` (held pinion, every pair touching) against the gear at its nominal angle;
+    the element's slice forces then sum to the torque's normal force T1/(r_b1 cos β_b) at every phase."""
+    sl = HelixSlices.from_pair(seed002_pair, 10, shape="smooth")
+    g = sl.geometry
+    pitch, _ = iso1328_pitch_deviations(g, "gear", 7, seed=3)
+    mods = [FlankModification("pinion", "L", tip_relief=70 * UM, lead_crowning=15 * UM),
+            FlankModification("gear", "L", tip_relief=70 * UM, pitch_deviation=pitch)]
+    torque = 0.5 * T1
+    lc = loaded_contact(sl, torque, mods, n_positions=5, n_cycles=2, start_phase=0.11, extended_contact=False)
+    assert np.all(lc.points["force"] > 0)
+    devs = modification_deviations(mods)
+    dphase = g.z1 / (2 * math.pi)      # mesh cycles per rad of the pinion (drive +1)
+    geo = half_mesh_geometry([0, 0, 0], [g.center_distance, 0, 0], +1, g.alpha_wt, g.beta_b, sl.hand, 0.5 * g.dw1,
+                             sl.zeta, ra1=0.5 * g.da1, ra2=0.5 * g.da2, rb1=g.rb1, rb2=g.rb2, r_w2=0.5 * g.dw2,
+                             p_bt=g.p_bt, phase=sl.slice_phase(0.0), teeth1=g.z1)
+
+    def stiffness(phi1):
+        k, dk = sl.stiffness(phi1 * dphase)
+        return k, dk * dphase
+
+    def gap(phi1, phi2):
+        return slice_gap_flanks(devs, "L", sl, phi1 * dphase, phi1, phi2, 1)
+
+    p_ref = np.array([math.cos(-math.pi / 4), 0.0, math.sin(-math.pi / 4), 0.0])   # node axis x → global z
+    el = SlicedHalfMesh(geo, stiffness, gap, p_ref, p_ref, None, half_backlash=1e-3)
+    normal_force = torque / (g.rb1 * math.cos(g.beta_b))
+    for phi, x in zip(lc.mesh_phase, lc.approach):
+        th = phi / dphase                 # actual pinion angle: the gaps of the loaded STE's phase
+        e1 = x / g.rb1                    # spin deviation that turns the pinion by the STE
+        el.nominal = lambda t, a=th - e1: (a, -a * g.z1 / g.z2, 1.0, -g.z1 / g.z2)
+        q = np.zeros(14)
+        q[3:7] = _spin_quaternion(p_ref, th) - p_ref
+        q[10:14] = _spin_quaternion(p_ref, -(th - e1) * g.z1 / g.z2) - p_ref
+        w, w_t, _, phis, om, _ = el.small_motion(q, np.zeros(14), 0.0)
+        st = el.slices(w, w_t, phis, om)
+        assert st["F"].sum() == pytest.approx(normal_force, rel=1e-9)
+
+
+def _spin_quaternion(p_ref, spin):
+    """Euler parameters of a spin about global z [rad] composed with the node reference ``p_ref``."""
+    c, s = math.cos(spin / 2), math.sin(spin / 2)
+    a0, a1, a2, a3 = p_ref
+    return np.array([c * a0 - s * a3, c * a1 - s * a2, c * a2 + s * a1, c * a3 + s * a0])
