@@ -39,7 +39,6 @@ SEED_CROWNING_UM = 0.0        # the seed's crowning deviation (study.crowning_de
 TILT_DEG = 0.0                # the seed's axis tilt (study.tilt_deviation: output gear, half L, rotating) [°]
 
 
-
 def gearbox(level: str = "coarse", friction: float | None = None):
     """The seed 002/003 gearbox at model size ``level`` (as the baseline); ``friction`` [-] replaces the
     seed's tooth friction coefficient μ = 0.15 (0 = frictionless teeth: only the transmission error excites)."""
