@@ -158,12 +158,12 @@ def test_modification_gap_derivative_against_finite_differences(seed002_pair):
     devs = modification_deviations(mods)
     h = 1e-7
     for th in (0.05, 0.31, 1.17):
-        g, d1, d2 = slice_gap(devs, "L", left, z1 * th / (2 * math.pi), th, -th * 25 / 32)
+        _, d1, d2 = slice_gap(devs, "L", left, z1 * th / (2 * math.pi), th, -th * 25 / 32)
         gp = slice_gap(devs, "L", left, z1 * (th + h) / (2 * math.pi), th + h, -th * 25 / 32)[0]
         gm = slice_gap(devs, "L", left, z1 * (th - h) / (2 * math.pi), th - h, -th * 25 / 32)[0]
         np.testing.assert_allclose(d1, (gp - gm) / (2 * h), rtol=1e-5, atol=1e-9 * np.abs(d1).max())
         assert np.all(d2 == 0)
-    g0, dg0 = modification_gap(devs[0], left, 0.4)
+    _, dg0 = modification_gap(devs[0], left, 0.4)
     assert np.abs(dg0).max() > 0                 # the gap does vary with the phase
 
 
