@@ -32,9 +32,10 @@ def add_arguments(parser) -> None:
                              "the housing walls: first mode ~2x too high, only for quick checks)")
     parser.add_argument("--housing-damping", type=float, default=None, metavar="ZETA",
                         help="modal damping ratio of every housing mode [-] (default 0.02; 1 %% = 0.01)")
-    parser.add_argument("--gear-attachment", default="node", choices=["node", "face", "face_hub"],
-                        help="how the gear halves grip their shafts: node (default; one shaft node each), face "
-                             "(RBE2-like over the face width), face_hub (face, and the gear bodies join the halves)")
+    parser.add_argument("--gear-attachment", default="face_hub", choices=["node", "face", "face_hub"],
+                        help="how the gear halves grip their shafts: face_hub (default, as the seed's model: "
+                             "RBE2-like over the face width, the gear bodies joining the halves), face, or node "
+                             "(one shaft node per half)")
     parser.add_argument("--cases", default="all",
                         help="comma-separated case names, 'all' (default) and/or 'tilt_sweep'")
     parser.add_argument("--t-end", type=float, default=None,

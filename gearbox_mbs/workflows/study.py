@@ -139,8 +139,9 @@ class StudySettings:
         housing walls). Stored resolved (None for the rigid housing), so runs of two elements never share a table.
     formulation : 'linear' (default: linear FE rotors + nonlinear meshes, condensed; validated against the
         nonlinear one in validation/linear_formulation.md) or 'nonlinear' (geometrically exact spinning beams)
-    gear_attachment : 'node' (default), 'face' or 'face_hub' — how the gear halves grip their shafts
-        (:func:`gearbox_mbs.catalog.gearboxes.seed002_gearbox.with_attachment`)
+    gear_attachment : 'face_hub' (default: as the seed's FE model, RBE2-like over each half's face width, the
+        gear bodies joining the halves), 'face' or 'node' — how the gear halves grip their shafts
+        (:func:`gearbox_mbs.catalog.gearboxes.seed002_gearbox.with_attachment`; validation/gear_attachment.md)
     housing_damping_ratio : modal damping ratio of every housing mode [-] (default
         :data:`gearbox_mbs.mbs.housing.HOUSING_DAMPING_RATIO`, 2 %)
     t_end : simulated time [s]; None = the level's default (:data:`LEVEL_DEFAULTS`)
@@ -155,7 +156,7 @@ class StudySettings:
     housing_element: str | None = None
     formulation: str = "linear"
     housing_damping_ratio: float = HOUSING_DAMPING_RATIO
-    gear_attachment: str = "node"
+    gear_attachment: str = "face_hub"
 
     def __post_init__(self):
         check_choice("level", self.level, LEVELS)
@@ -250,7 +251,7 @@ def sweep_case(params: dict, seed: int) -> dict:
                       steady_start=params["steady_start"], housing_element=params.get("housing_element"),
                       formulation=params.get("formulation", "linear"),
                       housing_damping_ratio=params.get("housing_damping_ratio", HOUSING_DAMPING_RATIO),
-                      gear_attachment=params.get("gear_attachment", "node"))
+                      gear_attachment=params.get("gear_attachment", "face_hub"))
     info = run_case(params["case"], s, params["out_dir"], quiet=True)
     if info["status"] != "ok":
         raise RuntimeError(f"case {params['case']} failed: {info['message']}")
