@@ -1,11 +1,16 @@
-"""Time-step convergence of the linear-vs-nonlinear difference of the 2×GMF bearing lines.
+"""Time-step convergence and shaft-damping dependence of the linear-vs-nonlinear difference of the GMF lines.
 
 Runs one bundled scenario with both formulations at ``--steps`` time steps per mesh period (e.g. 40 and 80:
-Δt halved on both) and prints, per bearing channel, the 1×GMF and 2×GMF line amplitudes of the steady window
+Δt halved on both), every shaft's material damping scaled by ``--beta-scale`` (0: undamped shafts), and prints,
+per bearing (and housing) channel, the 1×GMF and 2×GMF line amplitudes of the steady window
 (``validation/linear_formulation.py``'s least-squares line fit) and the relative difference linear − nonlinear at
 each step size. A difference that shrinks with Δt is discretisation; one that stays is the model.
 
-    PYTHONPATH=. python validation/linear_formulation_dt.py --case baseline --level coarse --t-end 0.6 --steps 40,80
+    cd validation
+    PYTHONPATH=.. python linear_formulation_dt.py --case baseline --level coarse --t-end 0.6 --steps 40,80
+    PYTHONPATH=.. python linear_formulation_dt.py --case coast --steps 40 --beta-scale 0
+    PYTHONPATH=.. python linear_formulation_dt.py --case baseline --steps 40 --beta-scale 0 --housing coarse \
+        --channels bearing_force.,housing_acc.
 """
 
 from __future__ import annotations
@@ -26,11 +31,15 @@ def main(argv=None):
     ap.add_argument("--level", default="coarse", choices=("test", "coarse", "full"))
     ap.add_argument("--t-end", type=float, default=0.6)
     ap.add_argument("--steps", default="40,80", help="time steps per mesh period, comma-separated")
-    ap.add_argument("--channels", default="bearing_force.", help="channel prefix to print")
+    ap.add_argument("--channels", default="bearing_force.", help="channel prefixes to print, comma-separated")
+    ap.add_argument("--beta-scale", type=float, default=1.0, help="factor on every shaft's damping_beta")
+    ap.add_argument("--housing", default="rigid", choices=("rigid", "coarse", "full"))
     ap.add_argument("--json", metavar="FILE")
     args = ap.parse_args(argv)
     mod = load_scenario(args.case)
     gb, sc0 = mod.gearbox(args.level), mod.scenario(args.level)
+    gb = gb.with_(shafts=tuple(s.with_(damping_beta=args.beta_scale * s.damping_beta) for s in gb.shafts))
+    prefixes = tuple(p for p in args.channels.split(",") if p)
     sc0 = sc0.with_(t_end=args.t_end, steady_start=min(sc0.steady_window_start, 0.5 * args.t_end))
     out = {"uptime": [subprocess.run(["uptime"], capture_output=True, text=True).stdout.strip()], "runs": {}}
     print(out["uptime"][0], flush=True)
@@ -40,9 +49,9 @@ def main(argv=None):
         lines = {}
         for f in ("linear", "nonlinear"):
             t0 = time.perf_counter()
-            res = Simulation(gb, sc, formulation=f, quiet=True).run()
+            res = Simulation(gb, sc, housing=args.housing, formulation=f, quiet=True).run()
             wall = time.perf_counter() - t0
-            lines[f] = {ch: lines_of(res, ch, sc) for ch in res.channels if ch.startswith(args.channels)}
+            lines[f] = {ch: lines_of(res, ch, sc) for ch in res.channels if ch.startswith(prefixes)}
             out["runs"][f"{f}@{n}"] = dict(wall_s=wall, status=res.status, steps=res.stats["steps"])
             print(f"steps/mesh {n} {f}: {res.status}, {res.stats['steps']} steps, {wall:.0f} s", flush=True)
         table[n] = lines
