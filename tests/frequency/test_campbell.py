@@ -80,3 +80,19 @@ def test_campbell_needs_increasing_speeds():
     st = loaded_state(X.linear_model(R.geared_train(R.geared_rotor(4)), 1000.0), points_per_cycle=16)
     with pytest.raises(ParameterError, match="speeds_rpm"):
         campbell(st, [3000.0, 0.0])
+
+
+def test_unloaded_state_of_a_varying_linear_mesh_averages_its_variation_to_zero():
+    # a ±30 % mesh-periodic stiffness table of N values sampled at N equally spaced grid points per cycle: the mean
+    # of a periodic piecewise-linear interpolant over N equally spaced samples is the mean of its nodes for any
+    # phase offset (analytic), which is the k̄ the model's K holds — so K̄_m = 0 to round-off, while the grid
+    # Jacobians carry the ±30 % variation
+    n = 16
+    table = tuple(1e9 * (1 + 0.3 * np.sin(2 * np.pi * np.arange(n) / n)))
+    model = X.linear_model(R.geared_train(R.geared_rotor(4), stiffness_table=table), 1000.0)
+    st = loaded_state(model, points_per_cycle=n)
+    b = model.half_meshes[0].law.b
+    scale = 1e9 * float(np.max(np.abs(b))) ** 2          # largest entry of k̄ b bᵀ [N/m]
+    assert np.max(np.abs(st.k_mesh)) < 1e-9 * scale
+    spread = np.max(np.abs(st.jacobians[0]), axis=(1, 2))
+    assert spread.max() == pytest.approx(0.3 * scale, rel=1e-9)     # the grid hits the table's peak sin = 1
