@@ -331,11 +331,14 @@ def pair_weights(slices: HelixSlices, mesh_phase: float):
     pj = slices.slice_phase(float(mesh_phase))
     n0 = np.floor(pj)
     h = 0.5 * slices.slice_span if slices.average and slices.slice_span > 1e-12 else 0.0
-    m = np.arange(-math.ceil(h) - 1, math.ceil(sh.ea + h) + 2)
+    m = np.arange(-math.ceil(h), math.ceil(sh.ea + h) + 1)   # every pair whose strip can overlap [0, ε_α]
     u = (pj - n0)[:, None] + m[None, :]
     if h > 0.0:
-        w = (sh.cum(u + h) - sh.cum(u - h)) / (2.0 * h)
-        dw = (sh.f(u + h) - sh.f(u - h)) / (2.0 * h)
+        ends = np.concatenate((u + h, u - h), axis=1)          # both strip ends in one evaluation
+        c, f = sh.cum(ends), sh.f(ends)
+        nm = len(m)
+        w = (c[:, :nm] - c[:, nm:]) / (2.0 * h)
+        dw = (f[:, :nm] - f[:, nm:]) / (2.0 * h)
     else:
         w, dw = sh.f(u), sh.df(u)
     return u, n0.astype(np.int64)[:, None] - m[None, :], w, dw

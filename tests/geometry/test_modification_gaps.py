@@ -87,12 +87,12 @@ def test_lead_modification_equals_the_normal_crowning_and_slope(seed002_pair):
 
 
 @pytest.mark.parametrize("shape, average, n", [("constant", True, 20), ("smooth", True, 7), ("smooth", True, 1),
-                                               ("smooth", False, 13), ("constant", False, 5)])
+                                               ("constant", True, 1), ("smooth", False, 13), ("constant", False, 5)])
 def test_pair_weights_sum_to_the_slice_stiffness(seed002_pair, shape, average, n):
     """Identity: the per-pair strip integrals k_s Σ_n w_jn are the slices' own stiffness k_j and dk_j/dφ
     (HelixSlices integrates the periodic sum over the strip, the pairs are summed here one by one)."""
     sl = HelixSlices.from_pair(seed002_pair, n, shape=shape, average=average, phase_offset=0.3)
-    for phase in (0.0, 0.21, 0.5, 0.93, 7.4):
+    for phase in (0.0, 0.21, 0.5, 0.93, 0.99999, 7.4):
         u, pair, w, dw = pair_weights(sl, phase)
         k, dk = sl.stiffness(phase)
         np.testing.assert_allclose(sl.k_single * w.sum(axis=1), k, rtol=1e-12, atol=1e-9 * sl.k_single)
