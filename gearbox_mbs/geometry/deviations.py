@@ -380,8 +380,10 @@ def _weighted_profile_gap(flank: ResolvedFlank, slices: HelixSlices, mesh_phase:
         rho, drho = rho1, geom.p_bt
     else:
         rho, drho = rho2, (geom.p_bt if geom.internal else -geom.p_bt)
-    gm = flank.profile(rho) + flank.tooth(pair)
-    dgm = flank.profile_derivative(rho) * drho
+    gm, dgm = flank.profile_with_derivative(rho)
+    if flank.pitch.size:
+        gm = gm + flank.tooth(pair)
+    dgm = dgm * drho
     swg = (w * gm).sum(axis=1)
     sd = (dw * gm + w * dgm).sum(axis=1)
     g = np.where(ok, swg / sw, 0.0)

@@ -262,6 +262,31 @@ class ResolvedFlank:
             d = d + (8.0 * m.profile_crowning * s + m.profile_slope) / la
         return d
 
+    def profile_with_derivative(self, rho) -> tuple[np.ndarray, np.ndarray]:
+        """(:meth:`profile` [m], :meth:`profile_derivative` [m/m]) at roll lengths ρ [m], in one pass."""
+        m, lay = self.mod, self.layout
+        rho = np.asarray(rho, float)
+        g = np.zeros_like(rho)
+        d = np.zeros_like(rho)
+        for start, end, amount, shape in ((self.tip_start, lay.rho_tip, m.tip_relief, m.tip_relief_shape),
+                                          (self.root_start, lay.rho_sap, m.root_relief, m.root_relief_shape)):
+            if start is None:
+                continue
+            span = end - start
+            t = np.maximum((rho - start) / span, 0.0)
+            if shape == "linear":
+                g = g + amount * t
+                d = d + (amount / span) * (t > 0)
+            else:
+                g = g + amount * t * t
+                d = d + (2.0 * amount / span) * t
+        if m.profile_crowning or m.profile_slope:
+            la = lay.rho_tip - lay.rho_sap
+            s = (rho - 0.5 * (lay.rho_tip + lay.rho_sap)) / la
+            g = g + m.profile_crowning * (2.0 * s) ** 2 + m.profile_slope * s
+            d = d + (8.0 * m.profile_crowning * s + m.profile_slope) / la
+        return g, d
+
     def lead(self, zeta) -> np.ndarray:
         """Gap of the lead modifications at axial positions ζ [m] (from the half centre) → [m]."""
         m, b = self.mod, self.face_width

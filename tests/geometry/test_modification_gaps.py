@@ -20,7 +20,7 @@ from gearbox_mbs.geometry.deviations import (HalfDeviation, modification_deviati
 from gearbox_mbs.geometry.load_distribution import static_load_distribution
 from gearbox_mbs.geometry.loaded_contact import loaded_contact
 from gearbox_mbs.geometry.slices import HelixSlices, herringbone_slices
-from gearbox_mbs.geometry.tooth_modifications import (FlankModification, iso1328_pitch_deviations,
+from gearbox_mbs.geometry.tooth_modifications import (FlankModification, ResolvedFlank, iso1328_pitch_deviations,
                                                       profile_layout, symmetric_modifications)
 from gearbox_mbs.inputs.gears import GearPair, HelicalGear
 from gearbox_mbs.io import strict_json_dumps
@@ -165,6 +165,14 @@ def test_modification_gap_derivative_against_finite_differences(seed002_pair):
         assert np.all(d2 == 0)
     _, dg0 = modification_gap(devs[0], left, 0.4)
     assert np.abs(dg0).max() > 0                 # the gap does vary with the phase
+    # the one-pass profile gap and slope are the separate ones
+    for mod in (mods[0], mods[1], FlankModification("gear", "L", tip_relief=30 * UM, root_relief=10 * UM)):
+        flank = ResolvedFlank(mod, left.geometry)
+        lo, hi = sorted((flank.layout.rho_sap, flank.layout.rho_tip))
+        rho = np.linspace(lo - 0.01, hi + 0.01, 301)
+        g1, d1 = flank.profile_with_derivative(rho)
+        np.testing.assert_allclose(g1, flank.profile(rho), rtol=1e-14, atol=1e-20)
+        np.testing.assert_allclose(d1, flank.profile_derivative(rho), rtol=1e-14, atol=1e-20)
 
 
 def test_modification_checks():
