@@ -293,7 +293,7 @@ def ross_spec(rotor: GearedRotor | None = None, single: SingleShaft | None = Non
     rotor = rotor or geared_rotor()
     single = single or single_shaft()
     case = case or time_case()
-    mat = asdict(rotor.material)
+    mat = {**asdict(rotor.material), "shear_modulus": rotor.material.shear_modulus}   # ROSS takes E and G
     return dict(
         material=mat,
         geared=dict(shaft_length=rotor.shaft_length, shaft_diameter=rotor.shaft_diameter, n_elements=ross_elements,
