@@ -2,8 +2,8 @@
 against the fixed bearing's axial stiffness (modes of the linearised model, cheap) and time runs with the
 stiffness that puts the mode at the seed's 26.91 Hz.
 
-    python validation/axial_mode_bearings.py modes   [--housing rigid|coarse] [--set nominal|palmgren]
-    python validation/axial_mode_bearings.py time    K_AXIAL_N_PER_M  OUT.npz
+    python validation/axial_mode_bearings.py modes   [--housing rigid|coarse] [--set nominal|palmgren] [--attachment node|face|face_hub]
+    python validation/axial_mode_bearings.py time    K_AXIAL_N_PER_M  OUT.npz [node|face|face_hub]   (default face_hub)
     python validation/axial_mode_bearings.py figure  SWEEP.json [SWEEP.json ...]   (→ validation/figures/axial_mode_sweep.png)
     python validation/axial_mode_bearings.py lines   OUT.npz                        (26.91 Hz amplitude per window)
 
@@ -32,13 +32,13 @@ K_AXIAL = [0.1e9, 0.15e9, 0.2e9, 0.25e9, 0.3e9, 0.325e9, 0.4e9, 0.6e9, 1.0e9, 2.
 HERE = Path(__file__).resolve().parent
 
 
-def modes(housing="coarse", stiffness_set="nominal"):
+def modes(housing="coarse", stiffness_set="nominal", attachment="face_hub"):
     sc = load_scenario("baseline").scenario("coarse")
     h = None if housing == "rigid" else load_housing(housing, element="tet10")
     out = []
     for ka in K_AXIAL:
-        gb = seed.gearbox(input_elements=20, output_elements=21, slices_per_half=20,
-                          bearing_stiffness=stiffness_set, axial_stiffness=ka)
+        gb = seed.with_attachment(seed.gearbox(input_elements=20, output_elements=21, slices_per_half=20,
+                                               bearing_stiffness=stiffness_set, axial_stiffness=ka), attachment)
         md = modes_at(loaded_state(linear_model(gb, sc, housing=h), points_per_cycle=32), None, 12)
         kin, strain = md.shares("kinetic"), md.shares("strain")
         ax = [k["shaft:input/axial"] + k["shaft:output/axial"] for k in kin]
@@ -46,17 +46,18 @@ def modes(housing="coarse", stiffness_set="nominal"):
         out.append(dict(k_axial=ka, f_hz=float(md.f_hz[j]), zeta=float(md.damping_ratio[j]),
                         axial_kinetic=float(ax[j]), strain_fixed_axial=float(strain[j]["bearing:input-fixed/axial"])))
         print(json.dumps(out[-1]), flush=True)
-    return dict(housing=housing, stiffness_set=stiffness_set, points=out)
+    return dict(housing=housing, stiffness_set=stiffness_set, attachment=attachment, points=out)
 
 
-def time_run(k_axial, out_path, case="eccentricity_0p2mm"):
+def time_run(k_axial, out_path, attachment="face_hub", case="eccentricity_0p2mm"):
     mod = load_scenario(case)
-    gb, sc = mod.gearbox("coarse"), mod.scenario("coarse")
+    gb, sc = seed.with_attachment(mod.gearbox("coarse"), attachment), mod.scenario("coarse")
     b0 = dataclasses.replace(gb.bearings[0], axial_stiffness=float(k_axial))
     assert gb.bearings[0].kind == "fixed"
     gb = dataclasses.replace(gb, bearings=(b0, *gb.bearings[1:]))
     res = Simulation(gb, sc, housing="coarse", quiet=True).run()
     res.metadata["k_axial"] = float(k_axial)
+    res.metadata["gear_attachment"] = attachment
     res.save(out_path)
     return res
 
@@ -91,7 +92,8 @@ def figure(paths):
         d = json.loads(Path(p).read_text())
         k = [q["k_axial"] for q in d["points"]]
         ax.semilogx(k, [q["f_hz"] for q in d["points"]], "o-",
-                    label=f"housing {d['housing']}, bearing set {d['stiffness_set']!r} (radial)")
+                    label=f"housing {d['housing']}, bearing set {d['stiffness_set']!r} (radial), "
+                          f"attachment {d.get('attachment', 'node')}")
     ax.axhline(26.91, color="k", ls="--", lw=1, label="seed's 26.91 Hz")
     for kk, lbl in ((0.6e9, "nominal 0.6 GN/m"), (seed.bearing_stiffnesses("palmgren")[2], "Palmgren 23068: 0.325 GN/m")):
         ax.axvline(kk, color="0.5", ls=":", lw=1)
@@ -109,10 +111,10 @@ if __name__ == "__main__":
     cmd = sys.argv[1]
     if cmd == "modes":
         args = dict(zip(sys.argv[2::2], sys.argv[3::2]))
-        r = modes(args.get("--housing", "coarse"), args.get("--set", "nominal"))
+        r = modes(args.get("--housing", "coarse"), args.get("--set", "nominal"), args.get("--attachment", "face_hub"))
         print(json.dumps(r))
     elif cmd == "time":
-        time_run(float(sys.argv[2]), sys.argv[3])
+        time_run(float(sys.argv[2]), sys.argv[3], *sys.argv[4:5])
     elif cmd == "figure":
         print(figure(sys.argv[2:]))
     elif cmd == "lines":
