@@ -242,6 +242,21 @@ class HelixSlices:
         return self.k_single * self.n_slices / self.face_width
 
     # ---------------------------------------------------------------- stiffness
+    def contact_centroid(self, mesh_phase) -> np.ndarray:
+        """Stiffness-weighted mean position of the teeth in contact of every slice [base pitches from the
+        start of contact]: Σ_m f(u_m) u_m / Σ_m f(u_m), u_m the tooth positions and f the single-pair stiffness
+        shape (each pair's load share at a common deflection); shape of :meth:`slice_phase`."""
+        sh = self._shape
+        pj = self.slice_phase(mesh_phase)
+        fr = pj - np.floor(pj)
+        num = np.zeros_like(fr)
+        den = np.zeros_like(fr)
+        for m in range(sh.n_terms):
+            w = sh.f(fr + m)
+            num += w * (fr + m)
+            den += w
+        return np.where(den > 0.0, num / np.where(den > 0.0, den, 1.0), 0.5 * sh.ea)
+
     def slice_phase(self, mesh_phase) -> np.ndarray:
         """Mesh phase at each slice centre φ_j = φ − s ζ_j tan β_b / p_bt + offset, (S,) [cycles]
         (for an array of phases: shape (..., S))."""

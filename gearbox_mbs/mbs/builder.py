@@ -311,16 +311,7 @@ def load_centroid_table(slices: HelixSlices, s_start: float, p_bt: float, n_tabl
     point, (n_table, S) at the mesh phases i / n_table: s̄_j = s_start + p_bt Σ_m f(u_m) u_m / Σ_m f(u_m), u_m the
     positions of the teeth in contact in base pitches from the start of contact ``s_start`` [m] and f their
     single-pair stiffness shape (the load share of each pair at a common deflection); ``p_bt`` [m]."""
-    shape = slices._shape
-    pj = slices.slice_phase(np.arange(n_table) / n_table)                # (n_table, S) [cycles]
-    fr = pj - np.floor(pj)
-    num = np.zeros_like(fr)
-    den = np.zeros_like(fr)
-    for m in range(shape.n_terms):
-        f = shape.f(fr + m)
-        num += f * (fr + m)
-        den += f
-    u = np.where(den > 0.0, num / np.where(den > 0.0, den, 1.0), 0.5 * shape.ea)
+    u = slices.contact_centroid(np.arange(n_table) / n_table)            # (n_table, S) [base pitches]
     return s_start + p_bt * u
 
 

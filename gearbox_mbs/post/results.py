@@ -17,7 +17,7 @@ STATUSES = ("ok", "failed", "interrupted")
 #: unit of a channel from its prefix (the results-file contract, docs/architecture.md)
 CHANNEL_UNITS = {"mesh_force": "N", "mesh_force_x": "N", "mesh_force_y": "N", "mesh_force_z": "N", "dte": "m",
                  "bearing_force": "N", "housing_acc": "m/s^2", "speed": "rad/s", "torque": "N*m", "centre": "m",
-                 "contact_fraction": "-"}
+                 "contact_fraction": "-", "friction_force": "N", "contact_force": "N"}
 
 
 def _number(value) -> float | None:
