@@ -190,8 +190,8 @@ def assemble_linear_model(train: GearTrain, scenario: Scenario, housing=None, dr
     drive_frequency : natural frequency of the drive controller on the train inertia [Hz]
     drive_damping_ratio : damping ratio of the drive controller [-]
     compiled : evaluate the mesh laws with the numba kernel (same arithmetic as the numpy path)
-    housing_damping : Rayleigh (α [1/s], β [s]) of the housing; None = the nonlinear model's defaults
-        (:data:`gearbox_mbs.mbs.housing.RAYLEIGH_DEFAULT`)
+    housing_damping : Rayleigh (α [1/s], β [s]) of the housing; None = modal damping at the housing's
+        ``damping_ratio`` (:mod:`gearbox_mbs.mbs.housing`, default 2 % per mode)
     cutoff_hz : condense the structure onto the gear, drive and load nodes plus the fixed-interface modes
         below this frequency [Hz]; None = integrate the full FE system
     loads : external loads on gears (:class:`GearLoad`), besides the scenario's drive and load torques

@@ -871,6 +871,8 @@ class StudyReport:
     figures: list
     rows: list
     wall_s: float
+    housing_csv: Path | None = None     # every seat × direction (a flexible housing only)
+    housing_md: Path | None = None
 
     def to_dict(self) -> dict:
         """The report as JSON-ready data; a number that is not available (NaN) becomes None (JSON null: JSON has
@@ -879,6 +881,8 @@ class StudyReport:
         return finite_json(dict(out=str(self.out_dir), settings=self.settings.describe(), cases=self.cases,
                                 table_csv=str(self.table_csv), table_md=str(self.table_md),
                                 metrics_csv=str(self.metrics_csv), figures=self.figures, wall_s=self.wall_s,
+                                housing_csv=str(self.housing_csv) if self.housing_csv else None,
+                                housing_md=str(self.housing_md) if self.housing_md else None,
                                 table=[{k: v for k, v in r.items() if k != "nd"} for r in self.rows]))
 
 
@@ -947,15 +951,16 @@ def _run_study_locked(names, settings, out: Path, workers: int, quiet: bool, fig
                           ["quantity", "case", "unit", "seed", "seed_note", "ours", "ours_L", "ours_R", "reason"])
     md = save_bytes_atomic(out / "study_table.md", table_markdown(rows, settings).encode())
     hrows = housing_table_rows(metrics)
+    hcsv = hmd = None
     if hrows:
-        save_csv_atomic(out / "study_housing.csv", hrows, list(hrows[0]))
-        save_bytes_atomic(out / "study_housing.md", housing_table_markdown(metrics).encode())
+        hcsv = save_csv_atomic(out / "study_housing.csv", hrows, list(hrows[0]))
+        hmd = save_bytes_atomic(out / "study_housing.md", housing_table_markdown(metrics).encode())
     mrows = [{"case": n, **m} for n, m in metrics.items()]
     fields = ["case"] + sorted({k for m in metrics.values() for k in m})
     mcsv = save_csv_atomic(out / "study_metrics.csv", mrows, fields)
     figs = write_figures(out, metrics, results, settings) if figures and metrics else []
     return StudyReport(out, settings, {n: info[n] for n in names}, csv, md, mcsv, figs, rows,
-                       time.perf_counter() - t_start)
+                       time.perf_counter() - t_start, hcsv, hmd)
 
 
 def _run_parallel(todo, settings: StudySettings, out: Path, workers: int, quiet: bool) -> dict:
