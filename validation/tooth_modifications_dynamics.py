@@ -7,7 +7,8 @@
    amplitude and peak-to-peak, per tip-relief amount.
 2. Dynamic: the results files of the sweep ``models/sweeps/tip_relief.toml`` (folder given as argument):
    1×GMF amplitude of the mesh force and of the DTE of each half, from a least-squares fit of the gear
-   lines on the uniform part of the steady window.
+   lines on the uniform part of the steady window; with a flexible housing also the largest 1×GMF vector
+   amplitude of the housing sensors.
 
     python validation/tooth_modifications_dynamics.py [out/sweeps/tip_relief_rigid]
 """
@@ -15,6 +16,7 @@
 from __future__ import annotations
 
 import json
+import math
 import sys
 from pathlib import Path
 
@@ -89,6 +91,15 @@ def dynamic_table(folder: Path):
                 x = arrays[f"{ch}.pinion-gear.{half}"][win]
                 fit = sig.fit_gear_lines(t[win], x, fm, shafts, n_harmonics=4, n_sidebands=1, n_shaft_harmonics=1)
                 row[key.format(half)] = fit.amplitude_of("1xGMF") * scale
+        acc = {}
+        for k in arrays:
+            if k.startswith("housing_acc."):
+                fit = sig.fit_gear_lines(t[win], arrays[k][win], fm, shafts, n_harmonics=4, n_sidebands=1,
+                                         n_shaft_harmonics=1)
+                sensor = k[len("housing_acc."):].rsplit(".", 1)[0]
+                acc[sensor] = acc.get(sensor, 0.0) + fit.amplitude_of("1xGMF") ** 2
+        if acc:
+            row["housing_ms2"] = math.sqrt(max(acc.values()))
         row["mean_force_L_kn"] = float(arrays["mesh_force.pinion-gear.L"][win].mean()) * 1e-3
         rows.append(row)
     return sorted(rows, key=lambda r: (-r["speed_rpm"], r["tip_relief_um"]))
