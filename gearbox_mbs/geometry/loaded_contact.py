@@ -52,8 +52,9 @@ on Π (exact once the contact set settles). The unloaded transmission error is t
 
 from __future__ import annotations
 
+
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -119,6 +120,9 @@ class _Mesh:
         for d in self.devs:
             if not isinstance(d, HalfDeviation):
                 raise ParameterError("deviations", type(d).__name__, "must hold HalfDeviation items")
+        # a modification given as a deviation is solved per tooth pair like the others, not slice-averaged
+        mods += [d.flank_modification for d in self.devs if d.modification]
+        self.devs = [replace(d, modification=()) if d.modification else d for d in self.devs]
         self.flanks = {name: resolve_modifications(mods, g, name) for name, _ in self.halves}
         if extended_contact is None:
             extended_contact = not g.internal

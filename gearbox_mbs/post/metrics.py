@@ -17,15 +17,35 @@ METRICS = ("mesh_frequency_hz", "mesh_force_amp_L_n", "mesh_force_amp_R_n", "hou
            "bearing_force_max_n")
 
 
+def steady_mask(res: Results, t_steady_s: float | None = None) -> np.ndarray:
+    """Samples of the steady-state window from ``t_steady_s`` [s] (default the results' ``steady_start``):
+    its longest stretch on a uniform time step (a solver's step of another length — e.g. the short last step
+    to t_end after an adaptive step — splits the record; spectral lines need one uniform grid)."""
+    t0 = res.info.steady_start_s if t_steady_s is None else t_steady_s
+    mask = res.window(t0)
+    idx = np.nonzero(mask)[0]
+    if idx.size < 3:
+        return mask
+    d = np.diff(res.time[idx])
+    dt = float(np.median(d))
+    cuts = np.nonzero(np.abs(d - dt) > 1e-6 * dt)[0]            # sample idx[c] | idx[c + 1] are not dt apart
+    if cuts.size:
+        starts = np.r_[0, cuts + 1]
+        ends = np.r_[cuts, idx.size - 1]                          # inclusive
+        k = int(np.argmax(ends - starts))
+        mask = np.zeros_like(mask)
+        mask[idx[starts[k]]:idx[ends[k]] + 1] = True
+    return mask
+
+
 def gmf_amplitude(res: Results, channel: str, *, mesh_frequency_hz: float | None = None,
                   t_steady_s: float | None = None) -> float:
     """Amplitude of ``channel`` at 1×GMF in the steady window [unit of the channel], fitted together with
     the other GMF harmonics and the shaft lines of the run (NaN if the window cannot resolve it)."""
     info = res.info
     f_m = mesh_frequency_hz or info.mesh_frequency_hz
-    t0 = info.steady_start_s if t_steady_s is None else t_steady_s
     shafts = {n: f for n in info.shaft_speed_ratios if (f := info.shaft_frequency_hz(n))}
-    win = res.window(t0)
+    win = steady_mask(res, t_steady_s)
     fit = sig.fit_gear_lines(res.time[win], np.asarray(res[channel], float)[win], f_m, shafts or None,
                              n_harmonics=4, n_sidebands=1 if shafts else 0, n_shaft_harmonics=1)
     return fit.amplitude_of("1xGMF")
@@ -57,7 +77,7 @@ def run_metrics(res: Results, *, mesh_frequency_hz: float | None = None, t_stead
         raise ParameterError("mesh_frequency_hz", None, "not in the results metadata: give it (> 0 Hz)")
     f_m = check_real("mesh_frequency_hz", f_m, 0.0, lo_open=True, unit="Hz")
     t0 = info.steady_start_s if t_steady_s is None else check_real("t_steady_s", t_steady_s, unit="s")
-    win = res.window(t0)
+    win = steady_mask(res, t0)
     if win.sum() < 8 or (res.time[win][-1] - res.time[win][0]) * f_m < 4:
         raise ParameterError("t_steady_s", t0, "the steady-state window from there holds fewer than 4 mesh periods")
     names = list(res.channels)

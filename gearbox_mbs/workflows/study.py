@@ -32,51 +32,14 @@ from gearbox_mbs.catalog import load_scenario
 from gearbox_mbs.catalog.gearboxes import seed002_gearbox as seed_gearbox
 from gearbox_mbs.errors import check_bool, check_choice, check_int, check_real, ParameterError
 from gearbox_mbs.fem.housing import load_housing
-from gearbox_mbs.geometry.deviations import HalfDeviation
 from gearbox_mbs.mbs.housing import HOUSING_DAMPING_RATIO, with_damping
 from gearbox_mbs.io import (check_writable_folder, DamagedFileError, finite_json, FolderLock, load_npz,
                             remove_stale_temporaries, save_bytes_atomic, save_csv_atomic, save_figure_atomic)
 from gearbox_mbs.post import signal as sig
+from gearbox_mbs.catalog.gearboxes.seed002_deviations import TILT_DEG
 from gearbox_mbs.post.results import Results
 from gearbox_mbs.simulation import FORMULATIONS, HOUSINGS, resolve_housing_element, Simulation
 from gearbox_mbs.workflows.sweep import case_path, load_records, run_sweep, sweep_from_dict
-
-# ---------------------------------------------------------------------------------- deviation definitions
-#: the seed 002/003 error set-up, chosen once (the seed names neither the gear nor the plane):
-#: the tilted / eccentric half is the LEFT half of the OUTPUT gear, the tilt lies in the plane of action and
-#: turns with the gear (a half mounted askew wobbles once per revolution — the 7.81 Hz = 250/32 Hz line);
-#: the crowning is on both halves of the pinion (the gap adds both gears' crowning, so one gear carrying all of
-#: it is equivalent), 0.02 mm at the face ends, acting on both flanks.
-SEED_DEVIATIONS = dict(tilt_gear="gear", tilt_half="L", tilt_plane="in", tilt_rotating=True,
-                       eccentric_gear="gear", eccentric_half="L", eccentricity_phase_deg=0.0,
-                       crowning_gear="pinion")
-TILT_DEG = 0.03           # seed 002 §4.1 [°]
-ECCENTRICITY_M = 0.2e-3   # seed 002 §4.2 [m]
-CROWNING_M = 0.02e-3      # seed 002 §5.1 [m]
-
-
-def tilt_deviation(tilt_deg: float = TILT_DEG, gear: str = SEED_DEVIATIONS["tilt_gear"],
-                   half: str = SEED_DEVIATIONS["tilt_half"], plane: str = SEED_DEVIATIONS["tilt_plane"],
-                   rotating: bool = SEED_DEVIATIONS["tilt_rotating"]):
-    """The tilted half: ``tilt_deg`` [°] in (``plane`` = "in") or out of ("out") the plane of action,
-    turning with its gear (``rotating``) or fixed in space."""
-    check_choice("tilt_plane", plane, ("in", "out"))
-    key = "tilt_in_plane" if plane == "in" else "tilt_out_of_plane"
-    return HalfDeviation(gear=gear, half=half, tilt_rotating=bool(rotating), **{key: math.radians(tilt_deg)})
-
-
-def eccentricity_deviation(eccentricity_m: float = ECCENTRICITY_M, gear: str = SEED_DEVIATIONS["eccentric_gear"],
-                           half: str = SEED_DEVIATIONS["eccentric_half"],
-                           phase_deg: float = SEED_DEVIATIONS["eccentricity_phase_deg"]):
-    """The eccentric half: offset ``eccentricity_m`` [m] turning with its shaft, at ``phase_deg`` [°]."""
-    return HalfDeviation(gear=gear, half=half, eccentricity=eccentricity_m,
-                         eccentricity_phase=math.radians(phase_deg))
-
-
-def crowning_deviations(crowning_m: float = CROWNING_M, gear: str = SEED_DEVIATIONS["crowning_gear"]) -> tuple:
-    """Lead crowning ``crowning_m`` [m] (gap at the face ends) on both halves (L, R) of ``gear``."""
-    return tuple(HalfDeviation(gear=gear, half=h, crowning=crowning_m) for h in ("L", "R"))
-
 
 # ------------------------------------------------------------------------------------------------ cases
 MESH = "pinion-gear"
@@ -86,6 +49,7 @@ CASES = {
     "tilt": "tilt_0p03deg",
     "eccentricity": "eccentricity_0p2mm",
     "crowning_tilt": "crowning_tilt",
+    "crowning_tip_relief": "crowning_tip_relief",   # ours beside the seed's crowning: + 0.23 mm tip relief
     "crowning_eccentricity": "crowning_eccentricity",
     "field_226hz": "field_226hz",
     "field_177hz": "field_177hz",
@@ -424,6 +388,8 @@ SEED_NOTES = {
     ("lr_phase", "tilt"): "180° (seed 003 also: 'in-phase')", ("lr_phase", "eccentricity"): "180°",
     ("housing_fout", "tilt"): "no significant increase", ("housing_fout", "eccentricity"): "no dominant low-freq.",
     ("mean_ratio", "perfect"): "equal (floating output shaft)", ("axial_sum", "perfect"): "self-cancelling",
+    ("mesh_force_gmf", "crowning_tip_relief"): "ours only: crowning_tilt + 0.23 mm long tip relief (loaded-STE optimum)",
+    ("housing_gmf", "crowning_tip_relief"): "ours only: crowning_tilt + 0.23 mm long tip relief",
     ("gmf", "perfect"): "GMF 250 Hz (at '300 rpm')", ("gmf", "field_226hz"): "field", ("gmf", "field_177hz"): "field",
 }
 #: reasons where our number differs from the seed's (kept to what is known; see validation/seed002_study.md)

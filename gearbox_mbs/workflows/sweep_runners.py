@@ -20,6 +20,7 @@ from pathlib import Path
 
 import numpy as np
 
+from gearbox_mbs.catalog.gearboxes import seed002_deviations as seed_devs
 from gearbox_mbs.catalog import call_script, import_file_module, is_path, load_scenario, SCENARIO_DIR, scenario_names
 from gearbox_mbs.errors import check_choice, check_real, ParameterError
 from gearbox_mbs.fem.housing import ELEMENTS
@@ -29,7 +30,6 @@ from gearbox_mbs.post.metrics import run_metrics
 from gearbox_mbs.post.results import Results
 from gearbox_mbs.post.signal import phase_at
 from gearbox_mbs.simulation import FORMULATIONS, HOUSINGS, Simulation
-from gearbox_mbs.workflows import study
 
 #: the scenario entry points the adapter looks for, in this order
 ENTRY_POINTS = ("run_case", "run")
@@ -193,15 +193,15 @@ STANDARD_KEYS = ("level", "housing", "housing_element", "formulation", "t_end_s"
 def standard_deviations(p: dict, defaults: dict | None = None) -> tuple:
     """``HalfDeviation`` objects from the sweep's deviation parameters (popped from ``p``).
 
-    Built by the one definition of the study deviations (:func:`gearbox_mbs.workflows.study.tilt_deviation`,
-    :func:`~gearbox_mbs.workflows.study.eccentricity_deviation`, :func:`~gearbox_mbs.workflows.study.crowning_deviations`):
+    Built by the one definition of the study deviations (:func:`gearbox_mbs.catalog.gearboxes.seed002_deviations.tilt_deviation`,
+    :func:`~gearbox_mbs.catalog.gearboxes.seed002_deviations.eccentricity_deviation`, :func:`~gearbox_mbs.catalog.gearboxes.seed002_deviations.crowning_deviations`):
     ``tilt_deg`` [°] on (``tilt_gear``, ``tilt_half``), in the plane of action (``tilt_plane`` = "in", or
     "out"), turning with the gear (``tilt_rotating`` = true) or fixed in space; ``eccentricity_m`` [m] on
     (``eccentric_gear``, ``eccentric_half``) at ``eccentricity_phase_deg`` [°]; ``crowning_m`` [m] lead
     crowning on both halves of ``crowning_gear`` (acts on both flanks). Zero values give no deviation.
-    Parameters not given take ``defaults`` (default :data:`gearbox_mbs.workflows.study.SEED_DEVIATIONS`).
+    Parameters not given take ``defaults`` (default :data:`gearbox_mbs.catalog.gearboxes.seed002_deviations.SEED_DEVIATIONS`).
     """
-    d = dict(study.SEED_DEVIATIONS if defaults is None else defaults)
+    d = dict(seed_devs.SEED_DEVIATIONS if defaults is None else defaults)
     devs = []
     tilt = check_real("tilt_deg", p.pop("tilt_deg", 0.0), -5.0, 5.0, unit="deg")
     gear, half = p.pop("tilt_gear", d["tilt_gear"]), p.pop("tilt_half", d["tilt_half"])
@@ -212,17 +212,17 @@ def standard_deviations(p: dict, defaults: dict | None = None) -> tuple:
     if not isinstance(rotating, bool):
         raise ValueError(f"tilt_rotating = {rotating!r} is invalid: must be true or false")
     if tilt:
-        devs.append(study.tilt_deviation(tilt, gear=gear, half=half, plane=plane, rotating=rotating))
+        devs.append(seed_devs.tilt_deviation(tilt, gear=gear, half=half, plane=plane, rotating=rotating))
     ecc = check_real("eccentricity_m", p.pop("eccentricity_m", 0.0), 0.0, 0.01, unit="m")
     gear, half = p.pop("eccentric_gear", d["eccentric_gear"]), p.pop("eccentric_half", d["eccentric_half"])
     phase = check_real("eccentricity_phase_deg", p.pop("eccentricity_phase_deg", d["eccentricity_phase_deg"]),
                        unit="deg")
     if ecc:
-        devs.append(study.eccentricity_deviation(ecc, gear=gear, half=half, phase_deg=phase))
+        devs.append(seed_devs.eccentricity_deviation(ecc, gear=gear, half=half, phase_deg=phase))
     crown = check_real("crowning_m", p.pop("crowning_m", 0.0), -0.01, 0.01, unit="m")
     gear = p.pop("crowning_gear", d["crowning_gear"])
     if crown:
-        devs += list(study.crowning_deviations(crown, gear=gear))
+        devs += list(seed_devs.crowning_deviations(crown, gear=gear))
     return tuple(devs)
 
 
@@ -240,7 +240,7 @@ def _run_standard(mod, p: dict, seed: int, out_path: Path):
     mesh = p.pop("mesh", gb.meshes[0].name)
     if mesh not in [m.name for m in gb.meshes]:
         raise ValueError(f"mesh = {mesh!r} is invalid: must be one of {[m.name for m in gb.meshes]}")
-    devs = standard_deviations(p)   # default: study.SEED_DEVIATIONS, the scenario scripts' definition
+    devs = standard_deviations(p)   # default: seed_devs.SEED_DEVIATIONS, the scenario scripts' definition
     fields = {f.name for f in dataclasses.fields(sc)} - {"deviations", "solver", "name"}
     bad = sorted(set(p) - fields)
     if bad:
@@ -280,7 +280,7 @@ def run_scenario_case(params: dict, seed: int, workdir: Path | None = None, swee
       pops ``level`` ("full"), ``housing`` ("rigid"), ``housing_element`` (None: the level's default, tet10),
       ``formulation`` ("linear"),
       ``t_end_s``, ``mesh`` (first mesh) and the deviation
-      parameters of :func:`standard_deviations` (defaults: :data:`gearbox_mbs.workflows.study.SEED_DEVIATIONS`, the
+      parameters of :func:`standard_deviations` (defaults: :data:`gearbox_mbs.catalog.gearboxes.seed002_deviations.SEED_DEVIATIONS`, the
       scenario scripts' definition — output gear, half L, tilt turning with the gear), adds those
       deviations to the scenario's own, applies the
       remaining parameters as :class:`~gearbox_mbs.inputs.scenario.Scenario` fields (``speed_rpm``, ``torque``, …),

@@ -29,14 +29,14 @@ from gearbox_mbs.catalog.scenarios import baseline
 from gearbox_mbs.geometry.deviations import modification_deviations
 from gearbox_mbs.geometry.tooth_modifications import symmetric_modifications
 from gearbox_mbs.simulation import Simulation
-from gearbox_mbs.workflows.study import crowning_deviations, tilt_deviation
+from gearbox_mbs.catalog.gearboxes.seed002_deviations import crowning_deviations, tilt_deviation
 
 MESH = "pinion-gear"
 TIP_RELIEF_UM = 40.0          # amount at the tip of each gear [µm], transverse
 TIP_RELIEF_SHAPE = "linear"   # or "parabolic"
 LEAD_CROWNING_UM = 0.0        # drive-flank lead crowning of the modification, transverse [µm] (0 = none)
-SEED_CROWNING_UM = 0.0        # the seed's crowning deviation (study.crowning_deviations, both flanks) [µm]
-TILT_DEG = 0.0                # the seed's axis tilt (study.tilt_deviation: output gear, half L, rotating) [°]
+SEED_CROWNING_UM = 0.0        # the seed's crowning deviation (seed002_deviations.crowning_deviations, both flanks) [µm]
+TILT_DEG = 0.0                # the seed's axis tilt (seed002_deviations.tilt_deviation: output gear, half L, rotating) [°]
 
 
 def gearbox(level: str = "coarse", friction: float | None = None):

@@ -359,3 +359,16 @@ def test_bad_inputs():
         loaded_contact(sl, 100.0, coupling_length=0.01, bending_share=1.0)
     with pytest.raises(ParameterError, match="FlankModification"):
         loaded_contact(sl, 100.0, ["tip relief"])
+
+
+def test_a_modification_given_as_a_deviation_is_solved_per_tooth_pair(seed002_pair):
+    # identity: the same tip relief passed as modifications or as HalfDeviation.modification (the route of the
+    # dynamic model's scenarios) gives the same loaded STE — not the slice-averaged gap of the dynamics
+    from gearbox_mbs.geometry.deviations import modification_deviations
+    from gearbox_mbs.geometry.tooth_modifications import symmetric_modifications
+    halves = herringbone_slices(seed002_pair, 10, shape="smooth", torque=T1)
+    mods = symmetric_modifications(tip_relief=120e-6)
+    a = loaded_contact(halves, T1, modifications=mods, n_positions=16)
+    b = loaded_contact(halves, T1, deviations=modification_deviations(mods), n_positions=16)
+    assert np.allclose(b.approach, a.approach, rtol=0, atol=1e-12 * np.max(np.abs(a.approach)))
+    assert np.ptp(a.approach) > 0.5e-6        # the relief matters at this load (so the identity is not vacuous)

@@ -13,6 +13,7 @@ import math
 import numpy as np
 import pytest
 
+from gearbox_mbs.catalog.gearboxes.seed002_deviations import SEED_DEVIATIONS
 from gearbox_mbs.workflows import study
 from gearbox_mbs.workflows.study import StudySettings
 from helpers import REPO
@@ -172,7 +173,7 @@ def test_sweep_adapter_builds_the_scenario_scripts_deviations(script, params):
     from gearbox_mbs.workflows.sweep_runners import standard_deviations
     mod = importlib.import_module(f"gearbox_mbs.catalog.scenarios.{script}")
     want = set(mod.scenario("test").deviations["pinion-gear"])
-    assert set(standard_deviations(dict(params), defaults=study.SEED_DEVIATIONS)) == want
+    assert set(standard_deviations(dict(params), defaults=SEED_DEVIATIONS)) == want
     base = load_sweep(REPO / "models/sweeps/tolerance_mc.toml").base
     keys = {k: v for k, v in base.items() if k not in ("level", "housing")}
     assert set(standard_deviations({**keys, **params})) == want

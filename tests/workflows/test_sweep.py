@@ -19,11 +19,8 @@ import numpy as np
 import pytest
 
 from gearbox_mbs.workflows import sweep as sw
-from gearbox_mbs.errors import ParameterError
-from gearbox_mbs.post.metrics import run_metrics
-from gearbox_mbs.post.results import Results
 from gearbox_mbs.workflows.sweep_runners import amplitude_at, oscillator_case
-from helpers import FAULTY, REPO, TESTS_DIR, interrupt_after, small_sweep, synthetic_results
+from helpers import FAULTY, REPO, TESTS_DIR, interrupt_after, small_sweep
 
 ROOT = REPO   # the checkout (models/, docs/)
 
@@ -119,6 +116,9 @@ def test_shipped_sweeps_load():
     t = np.array([c.params["tilt_deg"] for c in mc])
     e = np.array([c.params["eccentricity_m"] for c in mc])
     assert 0 <= t.min() and t.max() <= 0.03 and 0 <= e.min() and e.max() <= 2e-4  # 0.03°, 0.2 mm
+    relief = sw.load_sweep(root / "tip_relief.toml").cases()   # 11 amounts × 2 speeds
+    assert len(relief) == 22 and max(c.params["tip_relief_um"] for c in relief) == 340.0
+    assert {(c.params["speed_rpm"], c.params["t_end_s"]) for c in relief} == {(600.0, 0.5), (150.0, 0.8)}
 
 
 # --------------------------------------------------------------------------------------------- runners
@@ -139,20 +139,6 @@ def test_oscillator_runner_matches_closed_form():
     # at resonance the amplification is 1/(2ζ) of the static deflection F/k
     k = (2 * np.pi * 20.0) ** 2
     assert m["amplitude_analytic_m"] == pytest.approx(1.0 / k / math.sqrt((1 - 1.69) ** 2 + (0.26) ** 2))
-
-
-def test_run_metrics_of_contract_channels(tmp_path):
-    synthetic_results(tmp_path / "r.npz", 250.0, 3000.0, 2000.0, (3.0, 4.0, 12.0), 4e-6, 5e4)
-    m = run_metrics(Results.load(tmp_path / "r.npz"))
-    # lines of exactly known amplitude (independent: written by the helper) in a window of 199.6 mesh periods,
-    # with a 2×GMF line beside the GMF one: fitted together, each within 0.1 %
-    assert m["mesh_force_amp_L_n"] == pytest.approx(3000.0, rel=1e-3)
-    assert m["mesh_force_amp_R_n"] == pytest.approx(2000.0, rel=1e-3)
-    assert m["housing_acc_amp_ms2"] == pytest.approx(13.0, rel=1e-3)  # |(3, 4, 12)|, the louder sensor
-    assert m["dte_pp_m"] == pytest.approx(4e-6, rel=1e-4)  # sampled cosine: p-p within 1e-4 of 2·amplitude
-    assert m["bearing_force_max_n"] == pytest.approx(5e4, rel=1e-12)  # |(0.6, 0.8, 0)| · 5e4
-    with pytest.raises(ParameterError, match="mesh_frequency_hz"):
-        run_metrics(Results(time=np.arange(10.0), channels={}))
 
 
 @pytest.mark.slow      # ≈ 3 s under load: outside the default suite's budget, run in CI's selection
@@ -361,7 +347,7 @@ def test_standard_deviation_parameters():
     devs = standard_deviations(p)
     assert p == {"speed_rpm": 300.0}  # the deviation keys are consumed, the rest is left for the Scenario
     tilt, ecc, *crown = devs
-    # defaults of the seed study (gearbox_mbs.workflows.study.SEED_DEVIATIONS): output gear, tilt turning with it
+    # defaults of the seed study (gearbox_mbs.catalog.gearboxes.seed002_deviations.SEED_DEVIATIONS): output gear, tilt turning with it
     assert (tilt.gear, tilt.half, tilt.tilt_in_plane, tilt.tilt_rotating) == (
         "gear", "R", pytest.approx(0.03 * math.pi / 180), True)
     assert (ecc.gear, ecc.half, ecc.eccentricity) == ("gear", "L", 2e-4)

@@ -13,7 +13,7 @@ Usage::
 
 from __future__ import annotations
 
-from gearbox_mbs.workflows.study import CROWNING_M, crowning_deviations  # the one definition (also the sweeps')
+from gearbox_mbs.catalog.gearboxes.seed002_deviations import CROWNING_M, crowning_deviations
 from gearbox_mbs.catalog.scenarios import baseline
 from gearbox_mbs.catalog.scenarios.tilt_0p03deg import MESH, TILT_DEG, tilt_deviation
 

@@ -15,7 +15,7 @@ Usage::
 
 from __future__ import annotations
 
-from gearbox_mbs.workflows.study import ECCENTRICITY_M, eccentricity_deviation  # the one definition (also the sweeps')
+from gearbox_mbs.catalog.gearboxes.seed002_deviations import ECCENTRICITY_M, eccentricity_deviation
 from gearbox_mbs.catalog.scenarios import baseline
 
 MESH = "pinion-gear"

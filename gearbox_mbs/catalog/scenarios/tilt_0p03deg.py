@@ -16,7 +16,7 @@ Usage::
 
 from __future__ import annotations
 
-from gearbox_mbs.workflows.study import TILT_DEG, tilt_deviation  # the one definition (also used by the sweep adapter)
+from gearbox_mbs.catalog.gearboxes.seed002_deviations import TILT_DEG, tilt_deviation
 from gearbox_mbs.catalog.scenarios import baseline
 
 MESH = "pinion-gear"
