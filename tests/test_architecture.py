@@ -33,7 +33,7 @@ def _modules():
     return mods
 
 
-def _imports(path, mods):
+def _imports(tree, mods):
     """(target module, inside a function?, line) for every gearbox_mbs import outside ``if TYPE_CHECKING``."""
     out = []
 
@@ -54,14 +54,20 @@ def _imports(path, mods):
                     full = f"{ch.module}.{a.name}"
                     out.append((full if full in mods else resolve(ch.module), inner, ch.lineno))
             visit(ch, inner)
-    visit(ast.parse(path.read_text()), False)
+    visit(tree, False)
     return out
 
 
 @pytest.fixture(scope="module")
-def graph():
-    mods = _modules()
-    return mods, {m: _imports(f, mods) for m, f in mods.items()}
+def trees():
+    """Module name → (file, parsed source), read once for all tests."""
+    return {m: (f, ast.parse(f.read_text())) for m, f in _modules().items()}
+
+
+@pytest.fixture(scope="module")
+def graph(trees):
+    mods = {m: f for m, (f, _) in trees.items()}
+    return mods, {m: _imports(tree, mods) for m, (_, tree) in trees.items()}
 
 
 def test_no_import_cycles(graph):
@@ -92,10 +98,9 @@ def test_imports_inside_functions_only_defer_exudyn_or_numba(graph):
     assert not bad, "\n".join(bad)
 
 
-def test_exudyn_only_in_the_engine_and_nothing_imports_models():
-    for f in PKG.rglob("*.py"):
+def test_exudyn_only_in_the_engine_and_nothing_imports_models(trees):
+    for f, tree in trees.values():
         rel = f.relative_to(PKG).as_posix()
-        tree = ast.parse(f.read_text())
         names = [a.name for n in ast.walk(tree) if isinstance(n, ast.Import) for a in n.names]
         names += [n.module or "" for n in ast.walk(tree) if isinstance(n, ast.ImportFrom) and n.level == 0]
         if any(n == "exudyn" or n.startswith("exudyn.") for n in names):

@@ -48,6 +48,7 @@ def test_perfect_pair_is_iso_stiffness_and_has_no_unloaded_error(capsys):
     assert lo > -0.1 and hi < r["eps_alpha"] + 0.1 and r["premature_contact_mm"] < 0.1 * 81
 
 
+@pytest.mark.slow      # ≈ 1.4 s: run in CI's selection
 def test_spur_single_helix_pitch_draw_and_plot(capsys, tmp_path):
     png = tmp_path / "ste.png"
     spur = ["--z1", "25", "--z2", "32", "--mn", "0.005", "--beta-deg", "0", "--face-width", "0.05"]

@@ -33,6 +33,7 @@ def test_point_symmetry_cancels_the_radial_forces_on_the_input_gear(ideal):
     assert m["bearing"][("G1", "L")]["radial_mean"] == pytest.approx(m["bearing"][("G5", "L")]["radial_mean"], rel=1e-9)
 
 
+@pytest.mark.slow      # ≈ 2 s: outside the default suite's budget, run in CI's selection
 def test_eccentric_output_gear_shows_in_the_dte_at_its_shaft_speed():
     # 2 µm eccentricity on G1 only. The train follows it almost kinematically (soft output shaft, free
     # input torque): the transverse DTE of G1-G2 carries a line at the G1 shaft speed 1600/105 Hz whose

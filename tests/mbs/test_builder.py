@@ -162,6 +162,7 @@ def test_cli_run_baseline(tmp_path, capsys):
     assert rc == 2
 
 
+@pytest.mark.slow      # ≈ 2 s: run in CI's selection
 def test_newmark_agrees_with_generalized_alpha(static_run):
     gb, sc, res = static_run
     nm = Simulation(gb, sc.with_(solver=sc.solver.with_(method="newmark")), quiet=True).run()

@@ -177,6 +177,7 @@ def gearbox_runs(coarse):
                 for name, hs in (("rigid", "rigid"), ("coarse", coarse), ("stiff", stiff))}
 
 
+@pytest.mark.slow      # ≈ 4 s (three gearbox runs): outside the default suite's budget, run in CI's selection
 def test_gearbox_housing_keeps_mean_bearing_forces(gearbox_runs):
     """Each shaft sits on two bearings (statically determinate radially; axial: one fixed bearing), so the
     housing compliance cannot change the mean bearing loads: within 1 % of the bearing's radial load
@@ -196,6 +197,7 @@ def test_gearbox_housing_keeps_mean_bearing_forces(gearbox_runs):
     assert len(hc) == 12 and all(np.all(np.isfinite(c[k])) for k in hc)     # 4 seat sensors × xyz
 
 
+@pytest.mark.slow      # ≈ 4 s (the three gearbox runs): run in CI's selection
 def test_gearbox_gmf_response_rigid_limit_and_transmission_error(gearbox_runs):
     """GMF (250 Hz) response.
 

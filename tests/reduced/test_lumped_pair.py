@@ -26,6 +26,7 @@ def test_static_dte_and_force():
     assert res["dte"][w].mean() == pytest.approx(F / (2 * K) / math.cos(BB), rel=1e-4)
 
 
+@pytest.mark.slow      # ≈ 1.7 s: run in CI's selection
 def test_mesh_mode_frequency():
     """Free vibration about the loaded state: the mesh mode of the undamped 2-DOF system (drive spring
     on the pinion, PD damping) — frequency from the FFT of the response vs the eigenvalue of the linear system."""

@@ -187,6 +187,7 @@ def test_reference_sweep_physics(reference):
     assert len({r["noise_first_m"] for r in _csv(out / "summary.csv")}) == 6
 
 
+@pytest.mark.slow      # ≈ 1.2 s: run in CI's selection
 def test_random_sweep_plots(reference, tmp_path):
     out, _ = reference
     s = small_sweep()
@@ -256,6 +257,7 @@ def test_failing_and_crashing_cases_are_recorded_and_the_rest_finish(tmp_path):
     assert again.n_run == 0  # failures are finished cases too, unless asked to retry
 
 
+@pytest.mark.slow      # ≈ 2 s (subprocess sweeps): outside the default suite's budget, run in CI's selection
 def test_cli_json_and_errors(tmp_path, capsys):
     from gearbox_mbs.cli import main
     f = tmp_path / "s.toml"
