@@ -475,7 +475,7 @@ class GearTrain:
         raise ParameterError("gear", name, f"must be one of {[g.name for g in self.gears]}")
 
     def gear_pair(self, mesh: Mesh) -> GearPair:
-        """The foundation :class:`GearPair` of ``mesh`` at the centre distance of the two shaft axes."""
+        """The :class:`GearPair` that ``mesh`` is built on, at the centre distance of the two shaft axes."""
         g1, g2 = self.gear(mesh.pinion), self.gear(mesh.gear)
         s1, s2 = self.shaft(g1.shaft), self.shaft(g2.shaft)
         a = math.hypot(s2.axis_xy[0] - s1.axis_xy[0], s2.axis_xy[1] - s1.axis_xy[1])

@@ -49,7 +49,7 @@ def test_linear_matches_nonlinear(runs, channel):
     out, sc = runs
     m = _window(out["linear"], sc)
     a, b = out["linear"][channel][m], out["nonlinear"][channel][m]
-    # mean: ≤ 0.1 % (issue target); fluctuation (the dynamic part, here mostly GMF): ≤ 2 % in RMS
+    # mean: ≤ 0.1 % (the required agreement); fluctuation (the dynamic part, here mostly GMF): ≤ 2 % in RMS
     assert abs(a.mean() - b.mean()) <= 1e-3 * abs(b.mean())
     assert abs(a.std() - b.std()) <= 0.02 * b.std()
 

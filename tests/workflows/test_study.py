@@ -1,7 +1,7 @@
 """The seed 002/003 error-scenario study (gearbox_mbs.workflows.study, `gearbox-mbs study`): invariants of its cases,
 the shape of its table, resume, and one deviation definition for scenario scripts and sweeps.
 
-The other two invariants of issue 5 run slow and live in tests/integration/test_compare_scenarios.py (not duplicated here):
+The other two invariants of the study run slow and live in tests/integration/test_compare_scenarios.py (not duplicated here):
 ``test_crowning_lowers_the_mesh_force_at_the_mesh_frequency_under_tilt`` and
 ``test_eccentricity_puts_a_line_at_the_eccentric_shaft_frequency``.
 """

@@ -33,7 +33,7 @@ from gearbox_mbs.catalog.gearboxes import seed002_gearbox as seed
 from gearbox_mbs.catalog.scenarios import baseline
 
 LEVELS = {"full": (100, 106), "coarse": (20, 21)}
-T_SEED = 1.5          # s simulated in the seed / the issue target
+T_SEED = 1.5          # s simulated in the seed / the target
 N_SEED = 15000        # steps for 1.5 s at 40 steps per 250 Hz mesh period
 
 
