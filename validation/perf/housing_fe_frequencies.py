@@ -21,8 +21,6 @@ from __future__ import annotations
 import argparse
 import json
 import statistics
-import subprocess
-import time
 
 import numpy as np
 
@@ -31,20 +29,7 @@ from gearbox_mbs.fem.housing import full_fe_frequencies, load_tet_mesh, rbe2_tra
 from gearbox_mbs.fem.mesh import BASE_NAME, SEAT_NAMES, surface_node_weights, to_quadratic_mesh
 from gearbox_mbs.fem.tet_fe import stiffness_mass
 from gearbox_mbs.inputs.material import SEED002_STEEL
-
-
-def uptime() -> str:
-    try:
-        return subprocess.run(["uptime"], capture_output=True, text=True, check=False).stdout.strip()
-    except OSError:
-        return "uptime not available"
-
-
-def timed(f):
-    """(result, wall [s], CPU of this process [s])."""
-    t, c = time.perf_counter(), time.process_time()
-    r = f()
-    return r, time.perf_counter() - t, time.process_time() - c
+from bench import timed, uptime  # noqa: E402  (validation/perf/bench.py, beside this script)
 
 
 def scipy_frequencies(mesh, n: int, K, M, centres) -> np.ndarray:

@@ -26,23 +26,8 @@ from __future__ import annotations
 import argparse
 import json
 import statistics
-import subprocess
 import tempfile
-import time
-
-
-def uptime() -> str:
-    try:
-        return subprocess.run(["uptime"], capture_output=True, text=True, check=False).stdout.strip()
-    except OSError:
-        return "uptime not available"
-
-
-def timed(f):
-    """(result, wall [s], CPU of this process [s])."""
-    t, c = time.perf_counter(), time.process_time()
-    r = f()
-    return r, time.perf_counter() - t, time.process_time() - c
+from bench import timed, uptime  # noqa: E402  (validation/perf/bench.py, beside this script)
 
 
 def clamped_interior(mesh, K, M, names):

@@ -17,18 +17,11 @@ from __future__ import annotations
 
 import argparse
 import statistics
-import subprocess
 import time
 
 from gearbox_mbs.catalog import load_scenario
 from gearbox_mbs.simulation import Simulation
-
-
-def uptime() -> str:
-    try:
-        return subprocess.run(["uptime"], capture_output=True, text=True, check=False).stdout.strip()
-    except OSError:
-        return "uptime not available"
+from bench import uptime  # noqa: E402  (validation/perf/bench.py, beside this script)
 
 
 def one_run(formulation: str, gb, sc, housing: str, element: str | None) -> dict:

@@ -62,15 +62,9 @@ from gearbox_mbs.catalog.gearboxes import ross_reference_rotor as R  # noqa: E40
 from gearbox_mbs.io import save_json_atomic  # noqa: E402
 from gearbox_mbs.workflows import ross_reference as X  # noqa: E402
 from ross_compare import ross_python  # noqa: E402
+from bench import uptime  # noqa: E402  (validation/perf/bench.py, beside this script)
 
 CHANNELS = ("gear1.x", "gear1.y", "mesh_deflection")
-
-
-def uptime() -> str:
-    try:
-        return subprocess.run(["uptime"], capture_output=True, text=True).stdout.strip()
-    except OSError:
-        return "load average: %.2f, %.2f, %.2f" % os.getloadavg()
 
 
 class RossServer:
