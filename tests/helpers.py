@@ -141,3 +141,15 @@ def synthetic_results(path, f_m, amp_l, amp_r, acc_xyz, dte_pp, bearing_peak):
         arrays[f"housing_acc.top.{ax}"] = 0.1 * a * np.cos(w * t)
     # contract metadata keys; the steady window (from 0.2017 s) spans no whole number of mesh periods
     save_npz_atomic(path, arrays, {"status": "ok", "mesh_frequency_hz": f_m, "steady_start": 0.2017})
+
+
+# ---- a seed-002-like pair (z 25/32, m_n 25 mm, β 26°, α_n 20°) for the mesh-law tests: the standard involute
+# relations written out here, independent of gearbox_mbs.geometry
+Z1, Z2, MN = 25, 32, 0.025
+BETA, ALPHA_N = np.radians(26.0), np.radians(20.0)
+ALPHA_T = np.arctan(np.tan(ALPHA_N) / np.cos(BETA))
+R1, R2 = Z1 * MN / np.cos(BETA) / 2, Z2 * MN / np.cos(BETA) / 2
+RB1, RB2 = R1 * np.cos(ALPHA_T), R2 * np.cos(ALPHA_T)
+BETA_B = np.arctan(np.tan(BETA) * np.cos(ALPHA_T))
+P_BT = np.pi * MN * np.cos(ALPHA_T) / np.cos(BETA)
+A = R1 + R2

@@ -9,17 +9,8 @@ import numpy as np
 import pytest
 
 from gearbox_mbs.contact.mesh_force import half_mesh_geometry, SlicedHalfMesh, TabulatedStiffness
-from helpers import P_REF
+from helpers import A, ALPHA_T, BETA_B, MN, P_BT, P_REF, R1, R2, RB1, RB2, Z1, Z2
 
-# seed-002 like pair (z 25/32, m_n 25 mm, β 26°, α_n 20°), standard involute relations written out here
-Z1, Z2, MN = 25, 32, 0.025
-BETA, ALPHA_N = np.radians(26.0), np.radians(20.0)
-ALPHA_T = np.arctan(np.tan(ALPHA_N) / np.cos(BETA))
-R1, R2 = Z1 * MN / np.cos(BETA) / 2, Z2 * MN / np.cos(BETA) / 2
-RB1, RB2 = R1 * np.cos(ALPHA_T), R2 * np.cos(ALPHA_T)
-BETA_B = np.arctan(np.tan(BETA) * np.cos(ALPHA_T))
-P_BT = np.pi * MN * np.cos(ALPHA_T) / np.cos(BETA)
-A = R1 + R2
 S = 5
 ZETA = np.linspace(-0.1, 0.1, S)
 K0 = 1e9                  # slice stiffness [N/m]
