@@ -67,7 +67,7 @@ class Line:
 
 def shaft_labels(model) -> dict:
     """Shaft name → ``f1`` (drive shaft), ``f2``, … in the order of the model's speed ratios (as the results
-    files, :func:`gearbox_mbs.post.field_data.operating_point`)."""
+    files, :func:`gearbox_mbs.post.run_info.operating_point`)."""
     ratios = model.ratios
     names = sorted(ratios, key=lambda k: (abs(float(ratios[k])) != 1.0, list(ratios).index(k)))
     return {n: f"f{i + 1}" for i, n in enumerate(names)}

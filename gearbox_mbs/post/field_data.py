@@ -37,9 +37,10 @@ from pathlib import Path
 
 import numpy as np
 from gearbox_mbs.io import load_npz
+from gearbox_mbs.post.run_info import operating_point
 from gearbox_mbs.post.signal import steady_window
 
-__all__ = ["MeasuredSignal", "read_signal", "read_signals", "channel_names", "results_hints", "operating_point",
+__all__ = ["MeasuredSignal", "read_signal", "read_signals", "channel_names", "results_hints",
            "unit_quantity", "to_si", "SUPPORTED_EXTENSIONS"]
 
 SUPPORTED_EXTENSIONS = (".csv", ".txt", ".tsv", ".wav", ".mat", ".uff", ".unv", ".tdms", ".npz")
@@ -755,27 +756,3 @@ def results_hints(path) -> dict:
         return {}
     return operating_point(meta)
 
-
-def operating_point(meta: dict) -> dict:
-    """The keys of :func:`results_hints` from a results ``metadata`` dict."""
-    out = {}
-    gmf = meta.get("mesh_frequency_hz")
-    if isinstance(gmf, (int, float)) and gmf > 0:
-        out["mesh_frequency_hz"] = float(gmf)
-    sc = meta.get("scenario") if isinstance(meta.get("scenario"), dict) else {}
-    rpm = sc.get("speed_rpm")
-    ratios = meta.get("shaft_speed_ratios")
-    if isinstance(rpm, (int, float)) and rpm > 0:
-        out["speed_rpm"] = float(rpm)
-        if isinstance(ratios, dict) and ratios:
-            names = sorted(ratios, key=lambda k: (abs(float(ratios[k])) != 1.0, list(ratios).index(k)))
-            out["shaft_frequencies_hz"] = {f"f{i + 1}": abs(float(ratios[n])) * rpm / 60.0
-                                           for i, n in enumerate(names)}
-            out["shaft_names"] = {f"f{i + 1}": n for i, n in enumerate(names)}
-    ts = meta.get("steady_start", sc.get("steady_start"))
-    if isinstance(ts, (int, float)) and ts >= 0:
-        out["t_steady_s"] = float(ts)
-    if isinstance(meta.get("status"), str):
-        out["status"] = meta["status"]
-        out["status_message"] = str(meta.get("message", ""))
-    return out

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from gearbox_mbs.post import signal as sig
-from gearbox_mbs.post.field_data import operating_point
+from gearbox_mbs.post.run_info import operating_point
 
 
 def results_spectra_figure(results, channels, *, labels=None, fmax_hz: float | None = None, n_peaks: int = 12,

@@ -9,7 +9,7 @@ import numpy as np
 from gearbox_mbs.errors import check_choice
 from gearbox_mbs.io import load_npz, save_npz_atomic
 from gearbox_mbs.post import plotting, signal as sig
-from gearbox_mbs.post.field_data import operating_point
+from gearbox_mbs.post.run_info import RunInfo, operating_point
 
 #: 'ok': the run reached its end time; 'failed': the solver stopped (data up to the time reached);
 #: 'interrupted': stopped by the user (Ctrl-C / SIGINT) — data up to the time reached
@@ -18,61 +18,6 @@ STATUSES = ("ok", "failed", "interrupted")
 CHANNEL_UNITS = {"mesh_force": "N", "mesh_force_x": "N", "mesh_force_y": "N", "mesh_force_z": "N", "dte": "m",
                  "bearing_force": "N", "housing_acc": "m/s^2", "speed": "rad/s", "torque": "N*m", "centre": "m",
                  "contact_fraction": "-", "friction_force": "N", "contact_force": "N"}
-
-
-def _number(value) -> float | None:
-    return float(value) if isinstance(value, (int, float)) and not isinstance(value, bool) else None
-
-
-@dataclass(frozen=True)
-class RunInfo:
-    """The typed view of a results file's metadata: the keys of the results-file contract
-    (docs/architecture.md) that post-processing reads; the full metadata stays in ``Results.metadata``.
-
-    Attributes
-    ----------
-    mesh_frequency_hz : mesh frequency at the final speed [Hz] (None when the file does not hold it)
-    speed_rpm : drive-shaft speed of the scenario [1/min]
-    steady_start_s : start of the steady-state window [s]
-    t_reached_s : time the run reached [s]
-    shaft_speed_ratios : shaft name → speed / drive-shaft speed [-] (signed)
-    status, message : run status ('ok', 'failed', 'interrupted') and its one-line reason
-    formulation, housing, housing_element, housing_formulation : model choices of the run (None if absent)
-    """
-
-    mesh_frequency_hz: float | None = None
-    speed_rpm: float | None = None
-    steady_start_s: float = 0.0
-    t_reached_s: float | None = None
-    shaft_speed_ratios: dict = field(default_factory=dict)
-    status: str = "ok"
-    message: str = ""
-    formulation: str | None = None
-    housing: str | None = None
-    housing_element: str | None = None
-    housing_formulation: str | None = None
-
-    @classmethod
-    def from_metadata(cls, meta: dict) -> "RunInfo":
-        """Read the contract keys of ``meta``; a missing or non-numeric value stays at its default."""
-        sc = meta.get("scenario") if isinstance(meta.get("scenario"), dict) else {}
-        ratios = meta.get("shaft_speed_ratios")
-        gmf = _number(meta.get("mesh_frequency_hz"))
-        t0 = _number(meta.get("steady_start"))
-        return cls(mesh_frequency_hz=gmf if gmf and gmf > 0 else None,
-                   speed_rpm=_number(sc.get("speed_rpm")),
-                   steady_start_s=t0 if t0 is not None and t0 >= 0 else 0.0,
-                   t_reached_s=_number(meta.get("t_reached")),
-                   shaft_speed_ratios={str(k): float(v) for k, v in ratios.items()} if isinstance(ratios, dict) else {},
-                   status=str(meta.get("status", "ok")), message=str(meta.get("message", "")),
-                   **{k: (str(meta[k]) if meta.get(k) is not None else None)
-                      for k in ("formulation", "housing", "housing_element", "housing_formulation")})
-
-    def shaft_frequency_hz(self, shaft: str) -> float | None:
-        """Rotation frequency of ``shaft`` [Hz] (None without a speed or a ratio for it)."""
-        if self.speed_rpm is None or shaft not in self.shaft_speed_ratios:
-            return None
-        return abs(self.shaft_speed_ratios[shaft]) * self.speed_rpm / 60.0
 
 
 @dataclass
@@ -123,7 +68,7 @@ class Results:
     def window(self, t_start: float | None = None, t_end: float | None = None) -> np.ndarray:
         """Boolean mask of ``time`` in [t_start, t_end] [s] (default: the steady-state window)."""
         if t_start is None:
-            t_start = self.info.steady_start_s
+            t_start = self.info.steady_start_s or 0.0
         t_end = self.time[-1] if t_end is None else t_end
         return (self.time >= t_start - 1e-12) & (self.time <= t_end + 1e-12)
 
