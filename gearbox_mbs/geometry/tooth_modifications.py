@@ -246,21 +246,7 @@ class ResolvedFlank:
 
     def profile_derivative(self, rho) -> np.ndarray:
         """d(:meth:`profile`)/dρ at roll lengths ρ [m] → [m/m] (one-sided at the start of a linear relief)."""
-        m, lay = self.mod, self.layout
-        rho = np.asarray(rho, float)
-        d = np.zeros_like(rho)
-        for start, end, amount, shape in ((self.tip_start, lay.rho_tip, m.tip_relief, m.tip_relief_shape),
-                                          (self.root_start, lay.rho_sap, m.root_relief, m.root_relief_shape)):
-            if start is None:
-                continue
-            span = end - start
-            t = np.maximum((rho - start) / span, 0.0)
-            d = d + (amount / span) * (np.where(t > 0, 1.0, 0.0) if shape == "linear" else 2.0 * t)
-        if m.profile_crowning or m.profile_slope:
-            la = lay.rho_tip - lay.rho_sap
-            s = (rho - 0.5 * (lay.rho_tip + lay.rho_sap)) / la
-            d = d + (8.0 * m.profile_crowning * s + m.profile_slope) / la
-        return d
+        return self.profile_with_derivative(rho)[1]
 
     def profile_with_derivative(self, rho) -> tuple[np.ndarray, np.ndarray]:
         """(:meth:`profile` [m], :meth:`profile_derivative` [m/m]) at roll lengths ρ [m], in one pass."""

@@ -38,15 +38,14 @@ def steady_mask(res: Results, t_steady_s: float | None = None) -> np.ndarray:
     return mask
 
 
-def gmf_amplitude(res: Results, channel: str, *, mesh_frequency_hz: float | None = None,
-                  t_steady_s: float | None = None) -> float:
-    """Amplitude of ``channel`` at 1×GMF in the steady window [unit of the channel], fitted together with
-    the other GMF harmonics and the shaft lines of the run (NaN if the window cannot resolve it)."""
+def _shaft_frequencies(res: Results) -> dict:
     info = res.info
-    f_m = mesh_frequency_hz or info.mesh_frequency_hz
-    shafts = {n: f for n in info.shaft_speed_ratios if (f := info.shaft_frequency_hz(n))}
-    win = steady_mask(res, t_steady_s)
-    fit = sig.fit_gear_lines(res.time[win], np.asarray(res[channel], float)[win], f_m, shafts or None,
+    return {n: f for n in info.shaft_speed_ratios if (f := info.shaft_frequency_hz(n))}
+
+
+def _gmf_line(t, x, mesh_frequency_hz: float, shafts: dict) -> float:
+    """1×GMF amplitude of ``x(t)``, fitted with GMF harmonics 1–4 and the shaft lines ``shafts`` [Hz]."""
+    fit = sig.fit_gear_lines(t, np.asarray(x, float), mesh_frequency_hz, shafts or None,
                              n_harmonics=4, n_sidebands=1 if shafts else 0, n_shaft_harmonics=1)
     return fit.amplitude_of("1xGMF")
 
@@ -84,8 +83,10 @@ def run_metrics(res: Results, *, mesh_frequency_hz: float | None = None, t_stead
     pairs = sorted({k.split(".")[1] for k in names if k.startswith("mesh_force.") and k.count(".") >= 2})
     pair = pair or (pairs[0] if pairs else None)
 
+    shafts, tw = _shaft_frequencies(res), res.time[win]
+
     def amp(name):
-        return gmf_amplitude(res, name, mesh_frequency_hz=f_m, t_steady_s=t0)
+        return _gmf_line(tw, res[name][win], f_m, shafts)
 
     out = {"mesh_frequency_hz": f_m}
     for half in "LR":

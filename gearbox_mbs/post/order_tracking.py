@@ -28,7 +28,7 @@ import scipy.signal
 
 from gearbox_mbs.errors import ParameterError, check_int, check_real
 from gearbox_mbs.post import signal as sig
-from gearbox_mbs.post.results import CHANNEL_UNITS
+from gearbox_mbs.post.run_info import RunInfo
 
 __all__ = ["OrderWaterfall", "order_waterfall", "order_waterfall_arrays", "gmf_order", "waterfall_figure",
            "order_cuts_figure"]
@@ -171,20 +171,16 @@ def order_waterfall_arrays(t, x, speed_rad_s, *, revs_per_slice: float = 2.0, ov
 def gmf_order(metadata: dict, shaft: str) -> float | None:
     """Mesh order of ``shaft`` [-] (mesh frequency over the shaft's rotation frequency at the scenario's speed)
     from a results file's metadata, or None when the metadata do not say."""
-    gmf = metadata.get("mesh_frequency_hz")
-    sc = metadata.get("scenario") if isinstance(metadata.get("scenario"), dict) else {}
-    rpm = sc.get("speed_rpm")
-    ratio = (metadata.get("shaft_speed_ratios") or {}).get(shaft)
-    if not all(isinstance(v, (int, float)) and v for v in (gmf, rpm, ratio)):
-        return None
-    return float(gmf) / (abs(float(ratio)) * float(rpm) / 60.0)
+    info = RunInfo.from_metadata(metadata)
+    f_shaft = info.shaft_frequency_hz(shaft)
+    return info.mesh_frequency_hz / f_shaft if info.mesh_frequency_hz and f_shaft else None
 
 
 def _drive_shaft(res) -> str:
-    ratios = res.metadata.get("shaft_speed_ratios") or {}
+    ratios = res.info.shaft_speed_ratios
     names = [k[len("speed."):] for k in res.channels if k.startswith("speed.")]
     for n in names:
-        if isinstance(ratios.get(n), (int, float)) and abs(float(ratios[n])) == 1.0:
+        if n in ratios and abs(ratios[n]) == 1.0:
             return n
     if names:
         return names[0]
@@ -208,9 +204,9 @@ def order_waterfall(res, channel: str, shaft: str | None = None, *, t_start_s: f
     if channel not in res.channels:
         raise ParameterError("channel", channel, f"must be a channel of the results ({len(res.channels)} "
                              f"channels, e.g. {', '.join(sorted(res.channels)[:4])})")
-    unit = CHANNEL_UNITS.get(channel.split(".", 1)[0], "")
     return order_waterfall_arrays(res.time, res[channel], res[key], t_start_s=t_start_s, channel=channel,
-                                  shaft=shaft, unit=unit, gmf_order=gmf_order(res.metadata, shaft), **options)
+                                  shaft=shaft, unit=res.unit(channel), gmf_order=gmf_order(res.metadata, shaft),
+                                  **options)
 
 
 def _gmf_marks(ax, wf: OrderWaterfall, omax: float, vertical: bool = True) -> None:

@@ -204,6 +204,18 @@ def amplitude_spectrum(x, fs_hz: float, window: str = "hann", *, detrend: str | 
 
 
 # -------------------------------------------------------------------------------------------------- Welch
+def _welch_segments(x, fs_hz, segment_s, nperseg, overlap) -> tuple[np.ndarray, float, int, float]:
+    """The checked (signal, fs [Hz], segment length [samples], overlap [-]) of the Welch estimates; the segment
+    from ``segment_s`` [s] or ``nperseg``, default a quarter of the record."""
+    x = _as_signal(x)
+    fs = check_real("fs_hz", fs_hz, 0.0, lo_open=True, unit="Hz")
+    ov = check_real("overlap", overlap, 0.0, 1.0, hi_open=True)
+    if nperseg is None:
+        nperseg = int(round(check_real("segment_s", segment_s, 0.0, lo_open=True, unit="s") * fs)) \
+            if segment_s is not None else max(8, x.size // 4)
+    return x, fs, check_int("nperseg", nperseg, 8, x.size), ov
+
+
 def welch_psd(x, fs_hz: float, *, segment_s: float | None = None, nperseg: int | None = None,
               window: str = "hann", overlap: float = 0.5) -> tuple[np.ndarray, np.ndarray]:
     """One-sided power spectral density by Welch's method (scipy.signal.welch).
@@ -215,7 +227,7 @@ def welch_psd(x, fs_hz: float, *, segment_s: float | None = None, nperseg: int |
     fs_hz : float [Hz]
         Sampling rate.
     segment_s : float [s], optional
-        Segment length (alternative to ``nperseg``); default: 8 segments' worth of the record.
+        Segment length (alternative to ``nperseg``); default a quarter of the record.
     nperseg : int, optional
         Segment length [samples].
     window : str
@@ -229,13 +241,7 @@ def welch_psd(x, fs_hz: float, *, segment_s: float | None = None, nperseg: int |
     psd : ndarray [unit²/Hz]
         Σ psd·Δf equals the mean windowed segment power, i.e. the variance for a stationary signal.
     """
-    x = _as_signal(x)
-    fs = check_real("fs_hz", fs_hz, 0.0, lo_open=True, unit="Hz")
-    ov = check_real("overlap", overlap, 0.0, 1.0, hi_open=True)
-    if nperseg is None:
-        nperseg = int(round(check_real("segment_s", segment_s, 0.0, lo_open=True, unit="s") * fs)) \
-            if segment_s is not None else max(8, x.size // 4)
-    nperseg = check_int("nperseg", nperseg, 8, x.size)
+    x, fs, nperseg, ov = _welch_segments(x, fs_hz, segment_s, nperseg, overlap)
     w = _window(window, nperseg)
     f, p = scipy.signal.welch(x, fs=fs, window=w, nperseg=nperseg, noverlap=int(ov * nperseg),
                               detrend="constant", scaling="density", return_onesided=True)
@@ -265,13 +271,7 @@ def welch_amplitude_spectrum(x, fs_hz: float, *, segment_s: float | None = None,
     overlap : float [-]
         Segment overlap fraction in [0, 1).
     """
-    x = _as_signal(x)
-    fs = check_real("fs_hz", fs_hz, 0.0, lo_open=True, unit="Hz")
-    ov = check_real("overlap", overlap, 0.0, 1.0, hi_open=True)
-    if nperseg is None:
-        nperseg = int(round(check_real("segment_s", segment_s, 0.0, lo_open=True, unit="s") * fs)) \
-            if segment_s is not None else max(8, x.size // 4)
-    nperseg = check_int("nperseg", nperseg, 8, x.size)
+    x, fs, nperseg, ov = _welch_segments(x, fs_hz, segment_s, nperseg, overlap)
     hop = nperseg - int(ov * nperseg)
     w = _window(window, nperseg)
     segs = np.lib.stride_tricks.sliding_window_view(x, nperseg)[::hop]

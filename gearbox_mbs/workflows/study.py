@@ -240,14 +240,12 @@ def case_metrics(res) -> dict:
     ``lfall_{h}_n`` / ``lfall_{h}_decay`` (the strongest line below GMF/2 of any kind and that ratio); ``axial_sum_n``; ``lr_phase_fout_deg`` (phase of
     R against L at f_out); housing (NaN without one): :func:`housing_metrics`.
     """
-    md = res.metadata
-    gmf = float(md["mesh_frequency_hz"])
-    rpm = float(md["scenario"]["speed_rpm"])
-    ratios = md.get("shaft_speed_ratios", {})
-    f_in = abs(float(ratios.get("input", 1.0))) * rpm / 60.0
-    f_out = abs(float(ratios.get("output", 25 / 32))) * rpm / 60.0
+    info = res.info
+    gmf, rpm, t0 = float(info.mesh_frequency_hz), float(info.speed_rpm), float(info.steady_start_s)
+    ratios = info.shaft_speed_ratios
+    f_in = abs(ratios.get("input", 1.0)) * rpm / 60.0
+    f_out = abs(ratios.get("output", 25 / 32)) * rpm / 60.0
     fs = 1.0 / float(res.time[1] - res.time[0])
-    t0 = float(md["steady_start"])
 
     def steady(name):
         return sig.steady_window(res[name], fs, t0, t0_s=float(res.time[0]))
@@ -679,7 +677,7 @@ def figure_gmf(metrics: dict, settings: StudySettings | None = None):
 
 def _steady(res, name):
     fs = 1.0 / float(res.time[1] - res.time[0])
-    return sig.steady_window(res[name], fs, float(res.metadata["steady_start"]), t0_s=float(res.time[0])), fs
+    return sig.steady_window(res[name], fs, float(res.info.steady_start_s), t0_s=float(res.time[0])), fs
 
 
 def _mark(ax, f, label):
@@ -698,13 +696,12 @@ def figure_low_frequency(results: dict):
     axes = np.atleast_1d(fig.subplots(max(len(names), 1), 1, sharex=True))
     for ax, c in zip(axes, names):
         res = results[c]
-        md = res.metadata
         for h in "LR":
             x, fs = _steady(res, f"mesh_force.{MESH}.{h}")
             sp = sig.amplitude_spectrum(x, fs)
             k = sp.frequency_hz <= 60.0
             ax.semilogy(sp.frequency_hz[k], np.maximum(sp.amplitude[k], 1e-6), lw=1, label=f"half {h}")
-        f_out = abs(float(md["shaft_speed_ratios"]["output"])) * float(md["scenario"]["speed_rpm"]) / 60
+        f_out = res.info.shaft_frequency_hz("output")
         _mark(ax, f_out, f"f_out {f_out:.2f} Hz")
         _mark(ax, F_2691_HZ, "seed 26.91 Hz")
         ax.set_ylabel("amplitude [N]")
@@ -725,7 +722,7 @@ def figure_housing_spectrum(results: dict):
     axes = np.atleast_1d(fig.subplots(max(len(names), 1), 1, sharex=True))
     for ax, c in zip(axes, names):
         res = results[c]
-        gmf = float(res.metadata["mesh_frequency_hz"])
+        gmf = float(res.info.mesh_frequency_hz)
         u = line_of_action_direction(res)
         seats = sorted({k.split(".")[1] for k in res.channels if k.startswith("housing_acc.")})
         for seat in seats:
@@ -759,8 +756,7 @@ def figure_mesh_force_time(results: dict):
     for row, c in zip(axes, names):
         res = results[c]
         t = np.asarray(res.time)
-        t0 = float(res.metadata["steady_start"])
-        gmf = float(res.metadata["mesh_frequency_hz"])
+        t0, gmf = float(res.info.steady_start_s), float(res.info.mesh_frequency_hz)
         n_per = max(int(round(1.0 / (gmf * float(t[1] - t[0])))), 1)
         w = t >= t0
         z = (t >= t0) & (t <= t0 + 5.0 / gmf)

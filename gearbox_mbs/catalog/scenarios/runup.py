@@ -117,7 +117,7 @@ def runup_waterfall(res, channel: str = CHANNEL, revs_per_slice: float | None = 
     drive shaft, from the end of the load ramp (``steady_start``); slices of ``revs_per_slice`` [rev] (default 1,
     0.5 for a record under 1 s), overlap 0.75."""
     revs = revs_per_slice or (1.0 if res.time[-1] > 1.0 else 0.5)
-    return order_waterfall(res, channel, t_start_s=float(res.metadata.get("steady_start", 0.0)),
+    return order_waterfall(res, channel, t_start_s=res.info.steady_start_s or 0.0,
                            revs_per_slice=revs, overlap=0.75)
 
 

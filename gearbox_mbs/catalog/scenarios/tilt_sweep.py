@@ -47,12 +47,9 @@ def line_metrics(res, mesh: str = MESH) -> dict:
     mesh : str
         Gear pair name of the channels.
     """
-    md = res.metadata
-    gmf = float(md["mesh_frequency_hz"])
-    rpm = float(md["scenario"]["speed_rpm"])
-    f_out = abs(float(md["shaft_speed_ratios"]["output"])) * rpm / 60.0
+    info = res.info
+    gmf, f_out, t0 = float(info.mesh_frequency_hz), float(info.shaft_frequency_hz("output")), float(info.steady_start_s)
     fs = 1.0 / float(res.time[1] - res.time[0])
-    t0 = float(md["steady_start"])
 
     def steady(name):
         return sig.steady_window(res[name], fs, t0, t0_s=float(res.time[0]))
