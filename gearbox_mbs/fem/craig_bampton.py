@@ -24,6 +24,7 @@ from pathlib import Path
 
 import numpy as np
 
+from gearbox_mbs.blas import serial_blas
 from gearbox_mbs.cache import folder, load_verified, USER_CACHE
 from gearbox_mbs.errors import check_choice, check_int, ParameterError
 from gearbox_mbs.fem.mesh import BASE_NAME, SEAT_NAMES, surface_node_weights, TetMesh, to_quadratic_mesh
@@ -244,21 +245,6 @@ class SPDFactor:
         if self.on_solve is not None:
             self.on_solve(self.n_solves)
         return X
-
-
-def serial_blas():
-    """Context: OpenBLAS (NumPy's dense algebra) on one thread, if ``threadpoolctl`` is installed.
-
-    The reduction's dense products are tall and skinny (183k × 54 on the full housing); two OpenBLAS
-    threads make them up to 20× slower on a loaded 2-core machine, one is steady (measured: the full tet10
-    reduction 50 → 32 s, its FFRF phase 10 → 0.7 s). PARDISO's own MKL threads are not limited.
-    """
-    import contextlib
-    try:
-        from threadpoolctl import ThreadpoolController
-    except ImportError:
-        return contextlib.nullcontext()
-    return ThreadpoolController().select(internal_api="openblas").limit(limits=1)
 
 
 def eigsh_shift_invert(K, M, k: int, factor: SPDFactor, sigma: float = 0.0):

@@ -42,6 +42,7 @@ import numpy as np
 import scipy.sparse as sps
 import scipy.sparse.linalg as spla
 
+from gearbox_mbs.blas import serial_blas
 from gearbox_mbs.errors import check_choice, check_int, check_real, ParameterError
 from gearbox_mbs.fem.shaft_fe import PHI
 from gearbox_mbs.frequency.linearisation import exact_ratios, mesh_periods
@@ -332,76 +333,79 @@ def harmonic_sweep(state, speeds_rpm, lines=None, method: str = "periodic", n_co
     if not quiet:
         from tqdm import tqdm
         it = tqdm(speeds, desc="harmonic", unit="speed")
-    for i, rpm in enumerate(it):
-        om = rpm * math.pi / 30.0
-        s = om / state.omega0
-        nus = hs * om / P
-        lus = {int(h): spla.splu(pat.matrix((1.0, s, -(h * om / P) ** 2, 1j * h * om / P, 1j * h * om / P * s)))
-               for h in np.unique(np.abs(hs))}
+    E_cols = np.concatenate([E_m, f_load[:, None]], axis=1)       # unit forces on the mesh coordinates, the load
+    forms = erp_op.power_forms() if erp_op is not None else {}
+    loudest = None                                                # (ERP [W], speed index, line index, q, ν)
+    with serial_blas():        # small products and solves: two OpenBLAS threads only contend (gearbox_mbs.blas)
+        for i, rpm in enumerate(it):
+            om = rpm * math.pi / 30.0
+            s = om / state.omega0
+            nus = hs * om / P
+            # X_h = Z(ν_h)⁻¹ [E_m, f_load]: every response below is a combination of these columns (E real, so
+            # Z(−ν)⁻¹ r = conj(X_h) r for r on the mesh coordinates)
+            X = {int(h): spla.splu(pat.matrix((1.0, s, -(h * om / P) ** 2, 1j * h * om / P, 1j * h * om / P * s)))
+                 .solve(E_cols) for h in np.unique(np.abs(hs))}
 
-        def solve(h, rhs):
-            """Z(ν_h)⁻¹ rhs (Z(−ν) is the conjugate of Z(ν): real matrices)."""
-            return lus[h].solve(rhs) if h >= 0 else lus[-h].solve(rhs.conj()).conj()
+            def response(h, pm, load=False):
+                """Complex peak coordinates 2 Z(ν_h)⁻¹ (E_m pm [+ f_load])."""
+                Xh = X[abs(h)] if h >= 0 else X[-h].conj()
+                return 2.0 * (Xh[:, :nm] @ pm + (Xh[:, nm] if load else 0.0))
 
-        if periodic:
-            E = cEk + s * cEd
-            T = coupling_tensor(cJ[0] + s * cJ[1], cJ[2], hs, nus)
-            Hpos = np.stack([lus[h].solve(E_m)[mc] for h in range(K + 1)])          # H_h, h = 0 … K
-            Hm = np.concatenate([Hpos[:0:-1].conj(), Hpos])                           # h = −K … K
-            u0 = np.zeros((nh, nm), complex)
-            u0[pos[0]] = lus[0].solve(f_load.astype(complex))[mc]
-            U, Pm = coupled_harmonics(Hm, T, E, u0)
-        else:
-            Pm = cQk + s * cQd + cW @ state.mesh_stiffness(om).T
-            U = np.zeros((nh, nm), complex)
-        for j, ln in enumerate(lines):
-            k = ln.k
-            a_ = pos[k]
-            nu = nus[a_]
-            rhs_full = np.zeros(n, complex)
-            rhs_full[mc] = Pm[a_]
-            W = 2.0 * solve(k, rhs_full)                                        # complex peak amplitudes
-            if not periodic:
-                U[a_] = W[mc] / 2.0
-                U[pos[-k]] = U[a_].conj()
-            for hm, (fk, fd), (gk, gd, gt) in zip(state.halves, cF, cG):
-                if periodic:          # F_k = F₀ + Σ_b ĝ(h_a − h_b)·(U_b − W_s,b) + iν_b ĝ_t(h_a − h_b)·U_b
-                    dd = diff[a_]
-                    F = (fk[a_] + s * fd[a_] + np.sum((gk + s * gd)[dd] * (U - cW)[:, hm.loc])
-                         + np.sum((1j * nus)[:, None] * gt[dd] * U[:, hm.loc]))
-                else:
-                    F = (fk[a_] + s * fd[a_] + (gk[0] + s * gd[0]) @ (U[a_] - cW[a_])[hm.loc]
-                         + 1j * nu * (gt[0] @ U[a_][hm.loc]))
-                out[f"mesh_force.{hm.name}"][i, j] = 2.0 * F
-                out[f"dte.{hm.name}"][i, j] = hm.dte_row @ W[mc][hm.loc]
-            for b in bearings:
-                u = W[b.node:b.node + 3] - (W[b.seat:b.seat + 3] if b.seat is not None else 0.0)
-                for c_, ax in enumerate(AXES):
-                    out[f"bearing_force.{b.name}.{ax}"][i, j] = (b.stiffness[c_] + 1j * nu * b.damping[c_]) * u[c_]
-            if h_obj is not None:
-                qh = W[hrows]
-                for seat, S in sensors.items():
-                    acc = -nu * nu * (S @ qh)
+            if periodic:
+                E = cEk + s * cEd
+                T = coupling_tensor(cJ[0] + s * cJ[1], cJ[2], hs, nus)
+                Hpos = np.stack([X[h][mc, :nm] for h in range(K + 1)])                   # H_h, h = 0 … K
+                Hm = np.concatenate([Hpos[:0:-1].conj(), Hpos])                           # h = −K … K
+                u0 = np.zeros((nh, nm), complex)
+                u0[pos[0]] = X[0][mc, nm]
+                U, Pm = coupled_harmonics(Hm, T, E, u0)
+            else:
+                Pm = cQk + s * cQd + cW @ state.mesh_stiffness(om).T
+                U = np.zeros((nh, nm), complex)
+            for j, ln in enumerate(lines):
+                k = ln.k
+                a_ = pos[k]
+                nu = nus[a_]
+                W = response(k, Pm[a_])                                                 # complex peak amplitudes
+                if not periodic:
+                    U[a_] = W[mc] / 2.0
+                    U[pos[-k]] = U[a_].conj()
+                for hm, (fk, fd), (gk, gd, gt) in zip(state.halves, cF, cG):
+                    if periodic:          # F_k = F₀ + Σ_b ĝ(h_a − h_b)·(U_b − W_s,b) + iν_b ĝ_t(h_a − h_b)·U_b
+                        dd = diff[a_]
+                        F = (fk[a_] + s * fd[a_] + np.sum((gk + s * gd)[dd] * (U - cW)[:, hm.loc])
+                             + np.sum((1j * nus)[:, None] * gt[dd] * U[:, hm.loc]))
+                    else:
+                        F = (fk[a_] + s * fd[a_] + (gk[0] + s * gd[0]) @ (U[a_] - cW[a_])[hm.loc]
+                             + 1j * nu * (gt[0] @ U[a_][hm.loc]))
+                    out[f"mesh_force.{hm.name}"][i, j] = 2.0 * F
+                    out[f"dte.{hm.name}"][i, j] = hm.dte_row @ W[mc][hm.loc]
+                for b in bearings:
+                    u = W[b.node:b.node + 3] - (W[b.seat:b.seat + 3] if b.seat is not None else 0.0)
                     for c_, ax in enumerate(AXES):
-                        out[f"housing_acc.{seat}.{ax}"][i, j] = acc[c_]
-                if erp_op is not None:
-                    p_tri = erp_op.power(sign * qh, nu)
-                    out["erp.housing"][i, j] = p_tri.sum()
-                    for reg, pw in erp_op.region_power(p_tri).items():
-                        region_power[reg] = region_power.get(reg, 0.0) + pw
-                    if erp_peak is None or p_tri.sum() > erp_peak[2].sum():
-                        erp_peak = (i, j, p_tri)
-            out[f"torque.{model.drive_node[0]}"][i, j] = -(kp + 1j * nu * kd) * W[d]
-        U_all[i] = U
-        if keep_solution:
-            Wf = np.zeros((len(hs), n), complex)
-            for a_, k in enumerate(hs):
-                rhs_full = np.zeros(n, complex)
-                rhs_full[mc] = Pm[a_]
-                if k == 0:
-                    rhs_full += f_load
-                Wf[a_] = 2.0 * solve(int(k), rhs_full)
-            solution.append((hs.copy(), Wf))
+                        out[f"bearing_force.{b.name}.{ax}"][i, j] = (b.stiffness[c_] + 1j * nu * b.damping[c_]) * u[c_]
+                if h_obj is not None:
+                    qh = W[hrows]
+                    for seat, S in sensors.items():
+                        acc = -nu * nu * (S @ qh)
+                        for c_, ax in enumerate(AXES):
+                            out[f"housing_acc.{seat}.{ax}"][i, j] = acc[c_]
+                    if erp_op is not None:
+                        sq = sign * qh
+                        total = float(nu * nu * np.real(sq.conj() @ forms["total"] @ sq))
+                        out["erp.housing"][i, j] = total
+                        for reg, A in forms.items():
+                            if reg != "total":
+                                region_power[reg] = region_power.get(reg, 0.0) + float(nu * nu * np.real(sq.conj() @ A @ sq))
+                        if loudest is None or total > loudest[0]:
+                            loudest = (total, i, j, sq, nu)
+                out[f"torque.{model.drive_node[0]}"][i, j] = -(kp + 1j * nu * kd) * W[d]
+            U_all[i] = U
+            if keep_solution:
+                Wf = np.stack([response(int(k), Pm[a_], load=k == 0) for a_, k in enumerate(hs)])
+                solution.append((hs.copy(), Wf))
+    if loudest is not None:
+        erp_peak = (loudest[1], loudest[2], erp_op.power(loudest[3], loudest[4]))
     lost, ratio = _contact_check(state, speeds, hs, U_all, cW)
     regions = {}
     if region_power:

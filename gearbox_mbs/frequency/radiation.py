@@ -97,6 +97,20 @@ class SurfaceRadiation:
         vn = 1j * nu * (self.normal_op @ np.asarray(q))
         return 0.5 * rho * c * self.areas * np.abs(vn) ** 2
 
+    def power_forms(self) -> dict:
+        """Region → Hermitian form A [W·s²/m²] with ERP = ν² qᴴ A q in air (:data:`RHO_AIR`, :data:`C_AIR`) for
+        complex peak coordinates q at ν [rad/s]: the sum of :meth:`power` over the region's triangles
+        (``"total"``: all), computed once."""
+        forms = getattr(self, "_forms", None)
+        if forms is None:
+            def form(sel):
+                N = self.normal_op[sel]
+                return 0.5 * RHO_AIR * C_AIR * (N.T * self.areas[sel]) @ N
+            forms = {str(r): form(self.regions == r) for r in np.unique(self.regions)}
+            forms["total"] = sum(forms.values())
+            self._forms = forms
+        return forms
+
     def region_power(self, p_tri: np.ndarray) -> dict:
         """ERP [W] summed per region (+x, −x, +y, −y, +z, −z)."""
         return {str(r): float(p_tri[self.regions == r].sum()) for r in np.unique(self.regions)}

@@ -113,16 +113,3 @@ def test_one_notice_with_the_expected_duration_and_bad_solver_names(mesh, capsys
         cb.reduce_housing(mesh, n_modes=4, cache_dir=None, solver="mumps")
     with pytest.raises(ParameterError, match="solver"):
         cb.SPDFactor(sp.identity(3, format="csr"), "umfpack")
-
-
-def test_serial_blas_limits_openblas_to_one_thread_inside_only():
-    threadpoolctl = pytest.importorskip("threadpoolctl")
-
-    def openblas_threads():
-        return {c.get_num_threads() for c in threadpoolctl.ThreadpoolController().lib_controllers
-                if c.internal_api == "openblas"}
-
-    before = openblas_threads()
-    with cb.serial_blas():
-        assert openblas_threads() in ({1}, set())       # set(): no OpenBLAS loaded (another BLAS)
-    assert openblas_threads() == before

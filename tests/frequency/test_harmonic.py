@@ -124,6 +124,22 @@ def test_piston_plate_radiates_the_closed_form():
     # tangential motion radiates nothing
     rad_t = SurfaceRadiation(P, tri, np.tile([1.0, 0.0, 0.0], 4)[:, None])
     assert rad_t.power(np.array([U]), nu).sum() == pytest.approx(0.0, abs=1e-30)
+    # the quadratic form used by the sweep gives the same power
+    assert nu * nu * np.real(rad.power_forms()["total"][0, 0]) * U * U == pytest.approx(p.sum(), rel=1e-12)
+
+
+def test_erp_quadratic_forms_sum_the_triangles_per_region():
+    # a box with arbitrary nodal motion: ν² qᴴ A_r q equals the triangle sum of each region (two routes)
+    P, tri = _box((0, 0, 0), (0.5, 0.3, 0.2))
+    rng = np.random.default_rng(3)
+    rad = SurfaceRadiation(P, tri, rng.normal(size=(3 * len(P), 4)), outer=np.ones(len(tri), bool))
+    q = rng.normal(size=4) + 1j * rng.normal(size=4)
+    nu = 2 * math.pi * 400.0
+    p_tri = rad.power(q, nu)
+    forms = rad.power_forms()
+    for reg, pw in rad.region_power(p_tri).items():
+        assert nu * nu * np.real(q.conj() @ forms[reg] @ q) == pytest.approx(pw, rel=1e-10)
+    assert nu * nu * np.real(q.conj() @ forms["total"] @ q) == pytest.approx(p_tri.sum(), rel=1e-10)
 
 
 def _box(lo, hi, inward=False):

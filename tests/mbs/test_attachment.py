@@ -15,7 +15,7 @@ import scipy.linalg as sla
 from gearbox_mbs.catalog.gearboxes import seed002_gearbox as seed
 from gearbox_mbs.catalog.scenarios import baseline
 from gearbox_mbs.errors import ParameterError
-from gearbox_mbs.fem.craig_bampton import serial_blas
+from gearbox_mbs.blas import serial_blas
 from gearbox_mbs.fem.shaft_fe import NODE_DOF, PHI, TX, TY, UX, UY
 from gearbox_mbs.geometry.involute import pair_geometry
 from gearbox_mbs.inputs.train import GearOnShaft
