@@ -23,6 +23,10 @@ class SolverSettings:
     newton_rtol : relative Newton tolerance [-]; newton_max_iter : iterations [-]
     modified_newton : reuse the Jacobian between iterations/steps
     jacobian_every_step : with modified Newton, recompute the Jacobian once at every step
+    newton_contractivity : with modified Newton, recompute the Jacobian when an iteration reduces the residual
+        by less than this factor [-] (Exudyn's ``modifiedNewtonContractivity``, its default 0.5). 0.1: the
+        nonlinear formulation of the seed gearbox takes 4.5 instead of 7.1 iterations per step and ≈ 15 % less
+        time (validation/perf/newton_updates.py); the linear formulation keeps its one Jacobian either way
     adaptive_step : let Exudyn halve the step on Newton failure (and recover)
     threads : Exudyn threads [-]
     compiled : evaluate the mesh elements with the numba kernel (≈ 4–6× faster than numpy; the first use on
@@ -37,6 +41,7 @@ class SolverSettings:
     newton_max_iter: int = 12
     modified_newton: bool = True
     jacobian_every_step: bool = False
+    newton_contractivity: float = 0.1
     adaptive_step: bool = True
     threads: int = 1
     compiled: bool = True
@@ -49,6 +54,7 @@ class SolverSettings:
             check_real("dt", self.dt, 0.0, 1.0, lo_open=True, unit="s")
         check_real("newton_rtol", self.newton_rtol, 0.0, 1.0, lo_open=True)
         check_int("newton_max_iter", self.newton_max_iter, 1, 1000)
+        check_real("newton_contractivity", self.newton_contractivity, 0.0, 1.0, lo_open=True, hi_open=True)
         check_int("threads", self.threads, 1, 64)
         for name in ("modified_newton", "jacobian_every_step", "adaptive_step", "compiled"):
             object.__setattr__(self, name, check_bool(name, getattr(self, name)))

@@ -16,7 +16,7 @@ MIN_STEPS_PER_MESH = 40
 
 def simulation_settings(n_steps: int, dt: float, *, method: str = "generalized-alpha", newton_rtol: float = 1e-4,
                         newton_atol: float = 1e-10, newton_max_iter: int = 25, modified_newton: bool = True,
-                        jacobian_every_step: bool = False, spectral_radius: float = 0.8,
+                        jacobian_every_step: bool = False, newton_contractivity: float = 0.1, spectral_radius: float = 0.8,
                         adaptive_step: bool = False, threads: int = 1):
     """Exudyn settings for ``n_steps`` fixed steps of ``dt`` [s]: Newmark (β = ¼, γ = ½, index-2 constraints)
     or generalized-α (ρ∞ = ``spectral_radius``), in-memory sensors, sparse solver, no console output."""
@@ -34,6 +34,7 @@ def simulation_settings(n_steps: int, dt: float, *, method: str = "generalized-a
     ti.newton.maxIterations = newton_max_iter
     ti.newton.useModifiedNewton = modified_newton
     ti.newton.modifiedNewtonJacUpdatePerStep = bool(jacobian_every_step)
+    ti.newton.modifiedNewtonContractivity = newton_contractivity
     ga = ti.generalizedAlpha
     if method == "newmark":
         ga.useNewmark = True
@@ -96,6 +97,7 @@ def settings_for(solver: SolverSettings, n_steps: int, dt: float):
     return simulation_settings(n_steps, dt, method=solver.method, newton_rtol=solver.newton_rtol,
                                newton_max_iter=solver.newton_max_iter, modified_newton=solver.modified_newton,
                                jacobian_every_step=solver.jacobian_every_step,
+                               newton_contractivity=solver.newton_contractivity,
                                spectral_radius=solver.spectral_radius, adaptive_step=solver.adaptive_step,
                                threads=solver.threads)
 
