@@ -55,7 +55,10 @@ StiffnessFn = Callable[[float], tuple[np.ndarray, np.ndarray]]
 #: each; drive flank δ = x − g, back flank δ_b = x_b + 2 b_n + g_back (gearbox_mbs.geometry.deviations
 #: convention); without the back-flank triple g_back = −g, which is exact for spin, tangential and axial
 #: rigid offsets but not for a radial one (along the centre line n_b·E = −n·E + 2 cos β_b sin α_wt E·e_c):
-#: pass the back-flank triple for eccentricities and tilts
+#: pass the back-flank triple for eccentricities and tilts. A gap function may carry ``gap.many(phi1, phi2)``:
+#: the same at N states, angles (N,) → arrays (N, S) (used for the channels of a whole record), and
+#: ``gap.coefficients``: (2, 5, S) harmonics of the spin angles or None (the linear formulation's kernel evaluates
+#: them itself; :func:`gearbox_mbs.geometry.deviations.mounting_gap_coefficients`)
 GapFn = Callable[[float, float], tuple[np.ndarray, np.ndarray, np.ndarray]]
 
 
@@ -787,6 +790,12 @@ class SlicedHalfMesh:
         pn, on = np.ascontiguousarray(nom[:, :2]), np.ascontiguousarray(nom[:, 2:])
         if self.gap is None:
             gaps = np.zeros((1, 6, self.geometry.n_slices))
+        elif hasattr(self.gap, "many"):
+            gv = self.gap.many(pn[:, 0] + W[:, 5], pn[:, 1] + W[:, 11])
+            if len(gv) == 3:
+                gv = (*gv, *(-g for g in gv))
+            gaps = np.ascontiguousarray(np.stack([np.broadcast_to(np.asarray(g, float), (len(t), self.geometry.n_slices))
+                                                  for g in gv], axis=1))
         else:
             gaps = np.array([self._kernel_gaps(pn[m, 0] + W[m, 5], pn[m, 1] + W[m, 11]) for m in range(len(t))])
         st = self.stiffness

@@ -226,19 +226,23 @@ def mesh_eval(q, qt, pn1, pn2, on1, on2, L1, L2, pref1, pref2, HX1, HY1, HX2, HY
 
 @njit(cache=True)
 def half_meshes_small(q, qt, idx, pn, on, B, Bb, ktab, kslope, kn, kcpr, has_fric, ftab, fslope, fn, mu, bf, bh,
-                      bt, ptab, pslope, dB, hb, cr, gaps, want_jac, fq, fqt, assume_contact, f_out, jac_out):
+                      bt, ptab, pslope, dB, hb, cr, gaps, coef_gap, gap_coef, want_jac, fq, fqt, assume_contact, f_out,
+                      jac_out):
     """All half-meshes of a model in small-motion coordinates in one call.
 
     ``q``, ``qt`` (n,) the integrated coordinates; per half-mesh h: ``idx[h]`` (12,) its coordinates in ``q``,
     ``pn[h]``, ``on[h]`` (2,) nominal angles [rad] and rates [rad/s], rows ``B[h]``, ``Bb[h]`` (S, 12)
     (padded slices have zero rows and zero stiffness), stiffness tables ``ktab[h]``/``kslope[h]`` of
     ``kn[h]`` rows, cycles per rad ``kcpr[h]``, friction tables likewise (f, h, f ζ weights: 3 S columns), friction
-    force, axial-moment and tilting-moment vectors ``bf[h]``, ``bh[h]``, ``bt[h]`` (12,), ``gaps[h]`` (6, S). Adds Q_w
-    to ``f_out`` (n,) and, with ``want_jac``, writes ``fq ∂(−Q_w)/∂w + fqt ∂(−Q_w)/∂w_t`` to ``jac_out[h]``.
+    force, axial-moment and tilting-moment vectors ``bf[h]``, ``bh[h]``, ``bt[h]`` (12,), ``gaps[h]`` (6, S) — or,
+    where ``coef_gap[h]``, the gaps from the harmonics of the actual spin angles ``gap_coef[h]`` (2, 5, S)
+    (:func:`gearbox_mbs.geometry.deviations.mounting_gap_coefficients`). Adds Q_w to ``f_out`` (n,) and, with
+    ``want_jac``, writes ``fq ∂(−Q_w)/∂w + fqt ∂(−Q_w)/∂w_t`` to ``jac_out[h]``.
     """
     H = idx.shape[0]
     w = np.empty(12)
     wt = np.empty(12)
+    gh = np.empty((6, gaps.shape[2]))
     for h in range(H):
         for r in range(12):
             w[r] = q[idx[h, r]]
@@ -249,7 +253,18 @@ def half_meshes_small(q, qt, idx, pn, on, B, Bb, ktab, kslope, kn, kcpr, has_fri
         nf = fn[h]
         ft = ftab[h, :nf + 1]
         fs = fslope[h, :nf]
-        g = gaps[h]
+        if coef_gap[h]:
+            a1 = pn[h, 0] + w[5]
+            a2 = pn[h, 1] + w[11]
+            c1, s1, c2, s2 = np.cos(a1), np.sin(a1), np.cos(a2), np.sin(a2)
+            for fl in range(2):
+                gc = gap_coef[h, fl]
+                gh[3 * fl] = gc[0] + c1 * gc[1] + s1 * gc[2] + c2 * gc[3] + s2 * gc[4]
+                gh[3 * fl + 1] = c1 * gc[2] - s1 * gc[1]
+                gh[3 * fl + 2] = c2 * gc[4] - s2 * gc[3]
+            g = gh
+        else:
+            g = gaps[h]
         Qw, dQ, dQt = _contact_small(w, wt, pn[h, 0] + w[5], on[h, 0] + wt[5], on[h, 1] + wt[11], B[h], Bb[h],
                                      kt, ks, kcpr[h], has_fric[h], ft, fs, mu[h], bf[h], bh[h], bt[h],
                                      ptab[h, :nk + 1], pslope[h, :nk], dB[h], hb[h], cr[h],

@@ -551,3 +551,47 @@ def _gap_parts(devs, half, slices, mesh_phase, theta_pinion, theta_gear, drive_s
                 r[0] += c * ec + sn * es
                 r[k] += c * es - sn * ec
     return gs, ds1, gt, dt1, rd, rb
+
+
+def mounting_gap_coefficients(devs, half: str, slices: HelixSlices, drive_sign: int = 1):
+    """The gaps of one half as harmonics of the shaft angles, when every deviation on it is fixed (crowning,
+    lead) or follows the shaft angles alone (tilt, eccentricity; no profile slope, static TE, profile or pitch
+    modification, which follow the mesh phase): else None.
+
+    Returns (2, 5, S) [m]: for the drive and the back flank the rows C, P₁, Q₁, P₂, Q₂ of
+    g(θ₁, θ₂) = C + Σ_a (cos θ_a P_a + sin θ_a Q_a), dg/dθ_a = cos θ_a Q_a − sin θ_a P_a (a = 1 pinion, 2 gear)
+    — read off :func:`slice_gap_flanks` at θ ∈ {0, π} and from its derivatives at 0 (exact: each term is of
+    that form)."""
+    mine = [d for d in devs if isinstance(d, HalfDeviation) and d.half == half]
+    if any(p.profile or p.te or p.flank_profile for p in (_prepare(d, slices, drive_sign) for d in mine)):
+        return None
+
+    def at(t1, t2):
+        return slice_gap_flanks(devs, half, slices, 0.0, t1, t2, drive_sign)
+
+    g00, gp0, gpp = at(0.0, 0.0), at(math.pi, 0.0), at(math.pi, math.pi)
+    out = np.empty((2, 5, slices.n_slices))
+    for f, (g, d1, d2) in enumerate(((0, 1, 2), (3, 4, 5))):
+        out[f] = (0.5 * (g00[g] + gpp[g]), 0.5 * (g00[g] - gp0[g]), g00[d1], 0.5 * (gp0[g] - gpp[g]), g00[d2])
+    return out
+
+
+def slice_gap_flanks_many(devs, half: str, slices: HelixSlices, mesh_phase, theta_pinion, theta_gear,
+                          drive_sign: int = 1):
+    """:func:`slice_gap_flanks` at N states at once: ``mesh_phase`` [cycles], ``theta_pinion``, ``theta_gear``
+    [rad] arrays (N,) → the 6-tuple of (N, S) arrays [m, m/rad] — from :func:`mounting_gap_coefficients` where
+    they exist, else state by state."""
+    phase, tp, tg = (np.atleast_1d(np.asarray(a, float)) for a in (mesh_phase, theta_pinion, theta_gear))
+    if not (phase.shape == tp.shape == tg.shape) or phase.ndim != 1:
+        raise ParameterError("mesh_phase / theta_pinion / theta_gear", f"shapes {phase.shape} / {tp.shape} / "
+                             f"{tg.shape}", "must be 1-D arrays of one length")
+    coef = mounting_gap_coefficients(devs, half, slices, drive_sign)
+    if coef is None:
+        rows = [slice_gap_flanks(devs, half, slices, *a, drive_sign) for a in zip(phase, tp, tg)]
+        return tuple(np.array([r[k] for r in rows]).reshape(phase.size, slices.n_slices) for k in range(6))
+    c1, s1, c2, s2 = (f(t)[:, None] for t in (tp, tg) for f in (np.cos, np.sin))
+    out = []
+    for C, P1, Q1, P2, Q2 in coef:
+        out += [C + c1 * P1 + s1 * Q1 + c2 * P2 + s2 * Q2, c1 * Q1 - s1 * P1, c2 * Q2 - s2 * P2]
+    return tuple(out)
+

@@ -23,7 +23,8 @@ import numpy as np
 
 from gearbox_mbs.contact.mesh_force import half_mesh_geometry, LinearSpurMesh, SlicedHalfMesh, TabulatedStiffness
 from gearbox_mbs.errors import ParameterError
-from gearbox_mbs.geometry.deviations import half_normal_backlash, HalfDeviation, slice_gap_flanks
+from gearbox_mbs.geometry.deviations import (half_normal_backlash, HalfDeviation, mounting_gap_coefficients,
+                                             slice_gap_flanks, slice_gap_flanks_many)
 from gearbox_mbs.geometry.involute import pair_geometry
 from gearbox_mbs.geometry.iso6336 import iso6336_stiffness
 from gearbox_mbs.geometry.slices import HelixSlices, normal_sign
@@ -539,10 +540,18 @@ def gear_eccentricity_deviations(train: GearTrain, eccentricity: dict, deviation
 def _gap_function(devs, half: str, slices: HelixSlices, dphase: float, drive_sign: int):
     """Gap callable of one half-mesh for :class:`SlicedHalfMesh`: ``(φ1 [rad], φ2 [rad]) ->`` drive- and
     back-flank gaps and their angle derivatives [m, m/rad] from :func:`slice_gap_flanks`; the mesh phase is
-    φ1 · ``dphase`` [cycles] (``dphase`` = drive_sign z1 / (2π) [cycles/rad])."""
+    φ1 · ``dphase`` [cycles] (``dphase`` = drive_sign z1 / (2π) [cycles/rad]); ``gap.many`` takes arrays of
+    angles (N,) (:data:`gearbox_mbs.contact.mesh_force.GapFn`), ``gap.coefficients`` is
+    :func:`mounting_gap_coefficients` (None where the gap follows the mesh phase)."""
 
     def gap(phi1, phi2):
         return slice_gap_flanks(devs, half, slices, phi1 * dphase, phi1, phi2, drive_sign)
+
+    def many(phi1, phi2):
+        phi1 = np.asarray(phi1, float)
+        return slice_gap_flanks_many(devs, half, slices, phi1 * dphase, phi1, phi2, drive_sign)
+    gap.many = many
+    gap.coefficients = mounting_gap_coefficients(devs, half, slices, drive_sign)
     return gap
 
 

@@ -370,7 +370,15 @@ class LinearForces:
                  ftab=np.zeros((H, nf + 1, 3 * S)), fslope=np.zeros((H, nf, 3 * S)), fn=np.ones(H, np.int64),
                  mu=np.zeros(H), bf=np.zeros((H, 12)), bh=np.zeros((H, 12)), bt=np.zeros((H, 12)), hb=np.zeros(H),
                  cr=np.zeros(H), ptab=np.zeros((H, nk + 1, S)), pslope=np.zeros((H, nk, S)), dB=np.zeros((H, 12)),
-                 gaps=np.zeros((H, 6, S)), ratios=np.zeros((H, 2)), has_gap=[law.gap is not None for law in laws])
+                 gaps=np.zeros((H, 6, S)), ratios=np.zeros((H, 2)), coef_gap=np.zeros(H, np.bool_),
+                 gap_coef=np.zeros((H, 2, 5, S)))
+        # gaps as harmonics of the spin angles are evaluated in the kernel; the others here per step (_set_gaps)
+        for h, law in enumerate(laws):
+            coef = getattr(law.gap, "coefficients", None)
+            if coef is not None:
+                P["coef_gap"][h] = True
+                P["gap_coef"][h, :, :, :law.geometry.n_slices] = coef
+        P["has_gap"] = [law.gap is not None and not P["coef_gap"][h] for h, law in enumerate(laws)]
         lay = self.model.layout
         for h, (law, hm) in enumerate(zip(laws, self._handles)):
             s = law.geometry.n_slices
@@ -411,7 +419,8 @@ class LinearForces:
         half_meshes_small(q, q_t, P["idx"], pn, on, P["B"], P["Bb"], P["ktab"], P["kslope"], P["kn"], P["kcpr"],
                           P["has_fric"], P["ftab"], P["fslope"], P["fn"], P["mu"], P["bf"], P["bh"], P["bt"], P["ptab"],
                           P["pslope"], P["dB"], P["hb"], P["cr"],
-                          P["gaps"], want_jac, float(f_q), float(f_qt), P["assume"], f, jac)
+                          P["gaps"], P["coef_gap"], P["gap_coef"], want_jac, float(f_q), float(f_qt), P["assume"], f,
+                          jac)
         return f, jac
 
     #: angle change [rad] below which the gaps are carried forward to first order from the last evaluation

@@ -341,6 +341,31 @@ def test_both_flanks_at_once_equal_the_single_flank_gaps(halves):
         assert np.abs(both[0] - both[3]).max() > 1e-6     # the flanks really differ (rigid part, TE)
 
 
+@pytest.mark.parametrize("with_phase_parts", [False, True])
+def test_many_states_at_once_equal_one_state_at_a_time(halves, with_phase_parts):
+    """slice_gap_flanks_many (the mounting deviations for all states in one pass) against slice_gap_flanks per
+    state: tilt, eccentricity and crowning on both gears (the tolerance study's kinds), and with a static TE and a
+    profile slope (evaluated state by state); equal to rounding."""
+    from gearbox_mbs.geometry.deviations import slice_gap_flanks, slice_gap_flanks_many
+
+    left, _ = halves
+    devs = [HalfDeviation(gear="gear", half="L", tilt_in_plane=5e-4, tilt_out_of_plane=-2e-4, tilt_rotating=True,
+                          eccentricity=0.2e-3, eccentricity_phase=0.4),
+            HalfDeviation(gear="pinion", half="L", crowning=20 * UM, eccentricity=0.1e-3),
+            HalfDeviation(gear="pinion", half="R", tilt_in_plane=1e-3)]          # another half: ignored
+    if with_phase_parts:
+        devs.append(HalfDeviation(gear="pinion", half="L", te_harmonics=((1, 3 * UM, 0.2),), profile_slope=6 * UM))
+    rng = np.random.default_rng(5)
+    tp, tg = rng.uniform(-7, 7, 9), rng.uniform(-7, 7, 9)
+    phase = -left.geometry.z1 * tp / (2 * math.pi)
+    many = slice_gap_flanks_many(devs, "L", left, phase, tp, tg, drive_sign=-1)
+    for m in range(tp.size):
+        one = slice_gap_flanks(devs, "L", left, phase[m], tp[m], tg[m], drive_sign=-1)
+        for a, b in zip(many, one):
+            assert np.allclose(a[m], b, rtol=1e-12, atol=1e-18)
+    assert np.ptp(many[0], axis=0).max() > 1e-6           # the gaps really change from state to state
+
+
 def test_half_normal_backlash_from_rotation_freedom(pair, halves):
     """Pinion free rotation Δθ = j_t / r_w1; the normal approach of a rotation is r_b1 cos β_b Δθ, so
     2 b_n = j_t r_b1 cos β_b / r_w1 (an independent route to j_t cos α_wt cos β_b)."""

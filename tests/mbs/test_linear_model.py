@@ -95,13 +95,14 @@ def test_mesh_jacobian_matches_finite_differences():
 @pytest.mark.slow      # compiles the numba kernels on a fresh machine (≈ 35 s)
 def test_one_call_kernel_equals_the_per_mesh_laws():
     # the packed all-meshes kernel against the per-half-mesh numpy laws (same arithmetic, independent code
-    # paths): tilt and crowning deviations on both halves exercise the gap arrays
+    # paths): tilt and crowning deviations on both halves exercise the gaps the kernel forms from their harmonics
+    # in the spin angles
     from gearbox_mbs.catalog.scenarios import crowning_tilt
 
     gb, sc = crowning_tilt.gearbox("test"), crowning_tilt.scenario("test")
     model = assemble_linear_model(gb, sc, compiled=True)
     fast = LinearForces(model)
-    assert fast._packed is not None
+    assert fast._packed is not None and fast._packed["coef_gap"].any()      # the gaps from their harmonics
     for hm in model.half_meshes:
         hm.law.compiled = False
     slow = LinearForces(model)
