@@ -234,8 +234,9 @@ def analyse(path, *, channel=None, fs_hz=None, teeth=None, speed_rpm=None, mate_
                                             n_peaks=n_peaks, threshold_db=threshold_db, fmax_hz=fmax_hz,
                                             label_tol_hz=label_tol_hz)
         warnings += out_welch.pop("warnings")
+    envelope = None
     if envelope_gmf is not None or envelope_band_hz is not None:
-        out_env = envelope_block(t, x, s.fs_hz, gmf, shafts_lab, harmonic=envelope_gmf, band_hz=envelope_band_hz,
+        out_env, *envelope = envelope_block(t, x, s.fs_hz, gmf, shafts_lab, harmonic=envelope_gmf, band_hz=envelope_band_hz,
                                  width_hz=envelope_width_hz, window=window, n_peaks=n_peaks,
                                  threshold_db=threshold_db, n_shaft_harmonics=n_shaft_harmonics,
                                  label_tol_hz=label_tol_hz)
@@ -252,7 +253,7 @@ def analyse(path, *, channel=None, fs_hz=None, teeth=None, speed_rpm=None, mate_
         out["welch"] = out_welch
     if envelope_gmf is not None or envelope_band_hz is not None:
         out["envelope"] = out_env
-    return s, spec, peaks, out, welch_spec
+    return s, spec, peaks, out, welch_spec, envelope
 
 
 def pair_option(option, value, unit) -> tuple[float, float] | None:
@@ -309,8 +310,8 @@ def welch_block(x, fs_hz, segment_s, overlap, window, gmf, shafts, *, n_peaks=20
 
 
 def envelope_block(t, x, fs_hz, gmf, shafts, *, harmonic=None, band_hz=None, width_hz=None, window="hann",
-                   n_peaks=20, threshold_db=50.0, n_shaft_harmonics=6, label_tol_hz=None) -> dict:
-    """The ``envelope`` block: the envelope spectrum of the band ``harmonic``×GMF ± ``width_hz``/2 (default
+                   n_peaks=20, threshold_db=50.0, n_shaft_harmonics=6, label_tol_hz=None):
+    """``(block, spectrum, peaks)``: the ``envelope`` block — the envelope spectrum of the band ``harmonic``×GMF ± ``width_hz``/2 (default
     width one GMF) or of ``band_hz`` = (LO, HI) [Hz] (:func:`gearbox_mbs.post.signal.envelope_signal`), its
     lines standing above its noise labelled as shaft harmonics, and the least-squares line table of the shaft harmonics
     1…``n_shaft_harmonics`` below half the band width (the modulations the band holds)."""
@@ -350,7 +351,7 @@ def envelope_block(t, x, fs_hz, gmf, shafts, *, harmonic=None, band_hz=None, wid
                 r["order"] = r["frequency_hz"] / shafts["f1"]
     return {"band_hz": [lo, hi], "centre_hz": centre, "bandwidth_hz": bw, "gmf_harmonic": k, "window": window,
             "df_hz": spec.df_hz, "envelope_mean": float(np.mean(env)), "peaks": [_row(p, shafts) for p in peaks],
-            "lines": lines, "notices": notes}
+            "lines": lines, "notices": notes}, spec, peaks
 
 
 def order_analysis(path, s, x, fs_arg, gmf, shafts, *, speed_channel=None, tacho_channel=None, pulses_per_rev=1,
@@ -517,7 +518,7 @@ def run(args) -> int:
                 top["plot"] = str(args.plot)
             emit_json(top)
         return 0
-    for i, (s, spec, peaks, out, _) in enumerate(results):
+    for i, (s, spec, peaks, out, *_) in enumerate(results):
         if i:
             print()
         _print_text(args, s, spec, peaks, out)
@@ -527,14 +528,17 @@ def run(args) -> int:
 
 
 def _write_plot(args, results) -> None:
-    """The spectrum figure: one panel per channel, the Welch average (--welch) drawn over the spectrum."""
+    """The spectrum figure: one panel per channel, the Welch average (--welch) drawn over the spectrum; with
+    --envelope-gmf/--envelope-band a second panel per channel: the envelope spectrum, its lines labelled."""
     from gearbox_mbs.io import save_figure_atomic
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     from gearbox_mbs.post import signal as sig
-    fig, axes = plt.subplots(len(results), 1, figsize=(10, 4.8 * len(results)), squeeze=False)
-    for ax, (s, spec, peaks, out, welch_spec) in zip(axes[:, 0], results):
+    n_cols = 2 if results[0][5] is not None else 1
+    fig, axes = plt.subplots(len(results), n_cols, figsize=(10 + 6 * (n_cols - 1), 4.8 * len(results)), squeeze=False,
+                             gridspec_kw={"width_ratios": [10, 6][:n_cols]})
+    for ax, (s, spec, peaks, out, welch_spec, envelope) in zip(axes[:, 0], results):
         marks = [(r["frequency_hz"], r["label"]) for r in out["lines"] if not r["below_floor"]]
         sig.spectrum_figure(spec, peaks, unit=s.unit, title=f"{s.name} ({args.file})", fmax_hz=args.fmax,
                             db=not args.linear, lines=marks, ax=ax, label="spectrum" if welch_spec is not None else None)
@@ -544,6 +548,15 @@ def _write_plot(args, results) -> None:
                     label=f"Welch average, {out['welch']['n_segments']} × {out['welch']['segment_s']:.3g} s "
                           f"({100 * out['welch']['overlap']:g} % overlap)")
             ax.legend(loc="upper right", fontsize=8)
+        if envelope is not None:
+            e = out["envelope"]
+            env_spec, env_peaks = envelope
+            band = f"{e['band_hz'][0]:.5g} … {e['band_hz'][1]:.5g} Hz" + (
+                f" ({e['gmf_harmonic']}×GMF)" if e["gmf_harmonic"] else "")
+            marks = [(r["frequency_hz"], r["label"]) for r in e["lines"] if not r["below_floor"]]
+            ax_e = axes[list(axes[:, 0]).index(ax), 1]
+            sig.spectrum_figure(env_spec, env_peaks, unit=s.unit, title=f"{s.name}: envelope spectrum of {band}",
+                                fmax_hz=0.5 * e["bandwidth_hz"], db=not args.linear, lines=marks, ax=ax_e)
     fig.tight_layout()
     save_figure_atomic(fig, args.plot)
     plt.close(fig)

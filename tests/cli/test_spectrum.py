@@ -31,6 +31,12 @@ def run_json(capsys, argv):
     return json.loads(out)
 
 
+def plt_image_shape(path):
+    """(height, width) [px] of a written PNG."""
+    import matplotlib.image
+    return matplotlib.image.imread(str(path)).shape[:2]
+
+
 def one_line_error(capsys, argv, *expected):
     assert main(argv) == 2
     err = capsys.readouterr().err
@@ -90,6 +96,11 @@ def test_envelope_of_the_band_around_a_gmf_harmonic_reads_the_modulation(am_reco
     out = run_json(capsys, ["spectrum", str(p), "--channel", "acc", *GEAR, "--envelope-band", "200,300"])
     lines = {r["label"]: r for r in out["envelope"]["lines"]}
     assert lines["1xf1"]["amplitude"] == pytest.approx(a * mu, rel=5e-3)
+    # --plot draws the envelope spectrum beside the spectrum (a second, narrower panel)
+    png = p.parent / "env.png"
+    run_json(capsys, ["spectrum", str(p), "--channel", "acc", *GEAR, "--envelope-gmf", "1", "--plot", str(png)])
+    h, w = plt_image_shape(png)
+    assert w / h == pytest.approx(16 / 4.8, rel=0.02)
     for argv, msg in ((["--envelope-gmf", "10"], "--envelope-gmf = 10 is invalid"),
                       (["--envelope-band", "300,200"], "--envelope-band = '300,200' is invalid"),
                       (["--envelope-band", "200,3000"], "below Nyquist"),
