@@ -40,9 +40,11 @@ def add_arguments(p) -> None:
                    help="write the spectrum figure (dB, every gear line above the noise floor marked and labelled)")
     p.add_argument("--linear", action="store_true", help="linear amplitude axis in --plot instead of dB")
     p.add_argument("--waterfall", default=None, metavar="FILE.png",
-                   help="also write the short-time spectra (run-up/run-down) as a colour map")
+                   help="also write the short-time spectra (run-up/run-down) as a colour map; with --speed-channel "
+                        "an order waterfall (slices resampled to the shaft angle, speed on the axis)")
     p.add_argument("--segment", type=float, default=None, metavar="S",
-                   help="slice length of the waterfall [s] (default: 1/16 of the record)")
+                   help="slice length of the waterfall [s] (default: 1/16 of the record; the order waterfall: "
+                        "that many seconds' revolutions at the mean speed)")
     p.add_argument("--speed-channel", default=None, metavar="NAME",
                    help="speed channel of the same file [rad/s] (results: speed.<shaft>) of the --teeth shaft: "
                         "order axis of the waterfall, speed profile of --orders")
@@ -496,7 +498,7 @@ def run(args) -> int:
                        envelope_band_hz=args.envelope_band, envelope_width_hz=args.envelope_width)
                for c in channels]
     # the waterfall's options (--segment, --speed-channel) are checked before any figure is written
-    waterfall = _waterfall_figure(args, results[0][0]) if args.waterfall else None
+    waterfall = _waterfall_figure(args, results[0][0], results[0][3]) if args.waterfall else None
     if args.plot:
         _write_plot(args, results)
         for r in results:
@@ -616,8 +618,11 @@ def _print_text(args, s, spec, peaks, out) -> None:
               f"NA4 {o['na4']:.4g}, M6A {o['m6a']:.4g}, M8A {o['m8a']:.4g}, SER {o['ser']:.4g}")
 
 
-def _waterfall_figure(args, s):
-    """Short-time spectra of the whole record (not only the steady part) as a figure; order axis with a speed."""
+def _waterfall_figure(args, s, out):
+    """The waterfall of the whole record (not only the steady part) as a figure: short-time spectra over time;
+    with ``--speed-channel`` an order waterfall instead (slices resampled to the shaft angle,
+    :mod:`gearbox_mbs.post.order_tracking`: every order stays one line through a run-up), speed on the axis, the
+    GMF orders marked; its slices of ``--segment`` s at the mean speed, in whole revolutions' worth."""
     import math
 
     import matplotlib
@@ -627,14 +632,34 @@ def _waterfall_figure(args, s):
     from gearbox_mbs.post.field_data import read_signal
     seg = args.segment if args.segment is not None else s.duration_s / 16
     seg = check_real("--segment", seg, 0.0, s.duration_s, lo_open=True, unit="s")
-    speed_hz = None
-    if args.speed_channel:
-        sp = read_signal(args.file, channel=args.speed_channel, fs_hz=args.fs)
-        if sp.values.size != s.values.size:
-            raise ParameterError("--speed-channel", args.speed_channel,
-                                 f"must be sampled like {s.name!r} ({s.values.size} samples)")
-        speed_hz = sp.values / (2 * math.pi)   # rad/s → Hz (results contract: speed.<shaft> in rad/s)
-    wf = sig.waterfall(s.values, s.fs_hz, segment_s=seg, speed_hz=speed_hz, t0_s=s.t0_s)
-    fig = wf.figure(orders=speed_hz is not None, fmax_hz=args.fmax)
-    fig.axes[0].set_title(f"{s.name}: short-time spectra ({seg:.3g} s slices)")
-    return fig
+    if not args.speed_channel:
+        wf = sig.waterfall(s.values, s.fs_hz, segment_s=seg, t0_s=s.t0_s)
+        fig = wf.figure(fmax_hz=args.fmax)
+        fig.axes[0].set_title(f"{s.name}: short-time spectra ({seg:.3g} s slices)")
+        return fig
+    from gearbox_mbs.post.order_tracking import order_waterfall_arrays, waterfall_figure
+    sp = read_signal(args.file, channel=args.speed_channel, fs_hz=args.fs)
+    if sp.values.size != s.values.size:
+        raise ParameterError("--speed-channel", args.speed_channel,
+                             f"must be sampled like {s.name!r} ({s.values.size} samples)")
+    speed = np.asarray(sp.values, float)      # [rad/s] (results contract: speed.<shaft>)
+    if not np.all(np.abs(speed) > 0):
+        raise ParameterError("--speed-channel", args.speed_channel, "must be non-zero throughout the record (an "
+                             "order waterfall needs the shaft turning)")
+    f_mean = float(np.mean(np.abs(speed))) / (2 * math.pi)
+    t = s.t0_s + np.arange(s.values.size) / s.fs_hz
+    wf = order_waterfall_arrays(t, s.values, speed, revs_per_slice=seg * f_mean, channel=s.name,
+                                shaft=args.speed_channel.removeprefix("speed."), unit=s.unit,
+                                gmf_order=_gmf_order(out, args.speed_channel))
+    return waterfall_figure(wf, order_max=args.fmax / f_mean if args.fmax else None)
+
+
+def _gmf_order(out, speed_channel) -> float | None:
+    """Mesh order of the shaft of ``speed_channel`` [-]: a results file's ``speed.<shaft>`` through its shaft
+    names, a measured file's through --teeth (the speed channel is that shaft's); None when unknown."""
+    gmf = out.get("mesh_frequency_hz")
+    shafts, names = out.get("shaft_frequencies_hz") or {}, out.get("shaft_names") or {}
+    shaft = speed_channel.removeprefix("speed.")
+    label = next((k for k, v in names.items() if v == shaft), None) if names else "f1"
+    f = shafts.get(label) if label else None
+    return gmf / f if gmf and f else None

@@ -189,3 +189,17 @@ def test_orders_of_a_measured_record_follow_its_speed_drift(tmp_path, capsys):
     o = run_json(capsys, [*base, "--speed-exact"])["orders"]
     assert o["speed_profile"] == "running speed (constant)"
     assert {q["label"]: q for q in o["lines"]}["1xGMF"]["amplitude"] < 0.9
+
+
+def test_order_waterfall_takes_the_mesh_order_of_the_speed_channels_shaft():
+    # GMF 250 Hz; the drive shaft at 10 Hz (order 25), the output at 7.8125 Hz (order 32): a results file names
+    # the shaft of speed.<shaft>; a measured file's speed channel is the --teeth shaft's (f1)
+    from gearbox_mbs.cli.spectrum import _gmf_order
+
+    results = {"mesh_frequency_hz": 250.0, "shaft_frequencies_hz": {"f1": 10.0, "f2": 7.8125},
+               "shaft_names": {"f1": "input", "f2": "output"}}
+    assert _gmf_order(results, "speed.input") == 25.0 and _gmf_order(results, "speed.output") == 32.0
+    assert _gmf_order(results, "speed.idler") is None
+    assert _gmf_order({"mesh_frequency_hz": 250.0, "shaft_frequencies_hz": {"f1": 10.0}, "shaft_names": {}},
+                      "tacho_speed") == 25.0
+    assert _gmf_order({"mesh_frequency_hz": None, "shaft_frequencies_hz": {}, "shaft_names": {}}, "s") is None
