@@ -258,6 +258,24 @@ def analyse(path, *, channel=None, fs_hz=None, teeth=None, speed_rpm=None, mate_
     return s, spec, peaks, out, welch_spec, envelope
 
 
+def joint_speed(outs) -> dict | None:
+    """The running speed of several channels of one recording from their own estimates: inverse-variance
+    weighted mean [rpm] and its 1σ, with χ² per degree of freedom of the channels about it (≫ 1: they disagree
+    beyond their stated uncertainties — a notice). Assumes independent errors (different sensors, their own
+    noise). None unless every channel estimated its speed with a stated uncertainty."""
+    if not all(o["speed_source"] == "estimated" and o["speed_rpm_std"] for o in outs):
+        return None
+    s = np.array([o["speed_rpm"] for o in outs])
+    w = 1.0 / np.array([o["speed_rpm_std"] for o in outs]) ** 2
+    mean = float(np.sum(w * s) / np.sum(w))
+    chi2 = float(np.sum(w * (s - mean) ** 2) / (s.size - 1))
+    notices = []
+    if chi2 > 9.0:
+        notices.append(f"the channels' own speed estimates disagree beyond their uncertainties (χ²/dof = {chi2:.3g}; "
+                       f"{', '.join(f'{v:.7g}' for v in s)} rpm): the joint speed {mean:.7g} rpm is their weighted mean")
+    return {"speed_rpm": mean, "speed_rpm_std": float(np.sum(w) ** -0.5), "chi2_per_dof": chi2, "notices": notices}
+
+
 def pair_option(option, value, unit) -> tuple[float, float] | None:
     """``"LO,HI"`` (or a pair) → (LO, HI) with 0 < LO < HI, else a ParameterError naming ``option``."""
     if value is None:
@@ -487,16 +505,27 @@ def run(args) -> int:
     channels = channel_list(args.file, args.channel)
     if len(channels) > 1 and args.waterfall:
         raise ParameterError("--waterfall", args.waterfall, f"takes one channel ({len(channels)} given in --channel)")
-    results = [analyse(args.file, channel=c, fs_hz=args.fs, teeth=args.teeth, speed_rpm=args.speed_rpm,
-                       mate_teeth=args.mate_teeth, t_start_s=args.t_start, window=args.window, n_peaks=args.n_peaks,
-                       threshold_db=args.threshold_db, fmax_hz=args.fmax, speed_tolerance_pct=args.speed_tolerance,
-                       label_tol_hz=args.label_tol, speed_exact=args.speed_exact, n_sidebands=args.sidebands,
-                       n_shaft_harmonics=args.shaft_harmonics, orders=args.orders, speed_channel=args.speed_channel,
-                       tacho_channel=args.tacho_channel, pulses_per_rev=args.pulses_per_rev,
-                       speed_range_rpm=args.speed_range, track_order=args.track_order, welch_segment_s=args.welch,
-                       welch_overlap=args.welch_overlap, envelope_gmf=args.envelope_gmf,
-                       envelope_band_hz=args.envelope_band, envelope_width_hz=args.envelope_width)
-               for c in channels]
+    def analyse_all(speed_rpm, speed_exact):
+        return [analyse(args.file, channel=c, fs_hz=args.fs, teeth=args.teeth, speed_rpm=speed_rpm,
+                        mate_teeth=args.mate_teeth, t_start_s=args.t_start, window=args.window, n_peaks=args.n_peaks,
+                        threshold_db=args.threshold_db, fmax_hz=args.fmax, speed_tolerance_pct=args.speed_tolerance,
+                        label_tol_hz=args.label_tol, speed_exact=speed_exact, n_sidebands=args.sidebands,
+                        n_shaft_harmonics=args.shaft_harmonics, orders=args.orders, speed_channel=args.speed_channel,
+                        tacho_channel=args.tacho_channel, pulses_per_rev=args.pulses_per_rev,
+                        speed_range_rpm=args.speed_range, track_order=args.track_order, welch_segment_s=args.welch,
+                        welch_overlap=args.welch_overlap, envelope_gmf=args.envelope_gmf,
+                        envelope_band_hz=args.envelope_band, envelope_width_hz=args.envelope_width)
+                for c in channels]
+    results = analyse_all(args.speed_rpm, args.speed_exact)
+    joint = joint_speed([r[3] for r in results]) if len(results) > 1 else None
+    if joint is not None:          # every channel again at the one speed of the shafts, estimated from all
+        own = [r[3] for r in results]
+        results = analyse_all(joint["speed_rpm"], True)
+        for r, o in zip(results, own):
+            r[3].update(speed_rpm_nominal=o["speed_rpm_nominal"], speed_rpm_std=joint["speed_rpm_std"],
+                        speed_source=f"joint estimate over {len(own)} channels", speed_drift=o["speed_drift"],
+                        speed_rpm_channel=o["speed_rpm"], speed_rpm_channel_std=o["speed_rpm_std"])
+            r[3]["notices"] += joint["notices"]
     # the waterfall's options (--segment, --speed-channel) are checked before any figure is written
     waterfall = _waterfall_figure(args, results[0][0], results[0][3]) if args.waterfall else None
     if args.plot:
@@ -516,6 +545,8 @@ def run(args) -> int:
         else:
             top = {"file": str(args.file), "channel_names": [r[3]["channel"] for r in results],
                    "channels": [r[3] for r in results]}
+            if joint is not None:
+                top["speed"] = {k: joint[k] for k in ("speed_rpm", "speed_rpm_std", "chi2_per_dof")}
             if args.plot:
                 top["plot"] = str(args.plot)
             emit_json(top)

@@ -203,3 +203,33 @@ def test_order_waterfall_takes_the_mesh_order_of_the_speed_channels_shaft():
     assert _gmf_order({"mesh_frequency_hz": 250.0, "shaft_frequencies_hz": {"f1": 10.0}, "shaft_names": {}},
                       "tacho_speed") == 25.0
     assert _gmf_order({"mesh_frequency_hz": None, "shaft_frequencies_hz": {}, "shaft_names": {}}, "s") is None
+
+
+def test_joint_speed_of_several_channels_is_their_inverse_variance_mean(tmp_path, capsys):
+    # one gear pair at 599.7 rpm (0.05 % below the nominal 600), two sensors with their own noise (σ 0.01 and
+    # 0.03, independent): each channel's estimate within 0.005 %, the joint one too, its σ below either channel's,
+    # and it is the inverse-variance weighted mean of the two (identity); every table is fitted at that speed
+    t = np.arange(int(4 * FS)) / FS
+    f1 = F1 * 599.7 / 600.0
+    line = np.cos(2 * np.pi * Z1 * f1 * t) + 0.2 * np.cos(2 * np.pi * (Z1 + 1) * f1 * t + 0.3) \
+        + 0.3 * np.cos(2 * np.pi * 2 * Z1 * f1 * t + 1.0)
+    rng = np.random.default_rng(4)
+    p = write(tmp_path, {"a": line + rng.normal(0, 0.01, t.size), "b": 0.7 * line + rng.normal(0, 0.03, t.size)})
+    gear = ["--teeth", str(Z1), "--speed-rpm", "600", "--fmax", "600"]              # the speed estimated
+    out = run_json(capsys, ["spectrum", str(p), "--channel", "a,b", *gear])
+    j = out["speed"]
+    own = [(c["speed_rpm_channel"], c["speed_rpm_channel_std"]) for c in out["channels"]]
+    w = np.array([1 / sd ** 2 for _, sd in own])
+    assert j["speed_rpm"] == pytest.approx(np.sum(w * [v for v, _ in own]) / np.sum(w), rel=1e-12)
+    assert j["speed_rpm_std"] < min(sd for _, sd in own)
+    for v, _ in own + [(j["speed_rpm"], None)]:
+        assert v == pytest.approx(599.7, rel=5e-5)
+    assert j["chi2_per_dof"] < 9.0
+    for c in out["channels"]:
+        assert c["speed_rpm"] == j["speed_rpm"] and c["shaft_frequencies_hz"]["f1"] == pytest.approx(j["speed_rpm"] / 60)
+        assert {r["label"]: r for r in c["lines"]}["1xGMF"]["frequency_hz"] == pytest.approx(Z1 * f1, rel=5e-5)
+    # a channel of another speed (a second shaft on the same bench): said so, not hidden
+    p2 = write(tmp_path, {"a": line, "c": np.cos(2 * np.pi * Z1 * F1 * 600.5 / 600.0 * t)}, name="two.npz")
+    out = run_json(capsys, ["spectrum", str(p2), "--channel", "a,c", *gear])
+    assert out["speed"]["chi2_per_dof"] > 9.0
+    assert any("disagree beyond their uncertainties" in n for n in out["channels"][0]["notices"])
