@@ -32,6 +32,8 @@ from gearbox_mbs.catalog import load_scenario
 from gearbox_mbs.catalog.gearboxes import seed002_gearbox as seed_gearbox
 from gearbox_mbs.errors import check_bool, check_choice, check_int, check_real, ParameterError
 from gearbox_mbs.fem.housing import load_housing
+from gearbox_mbs.frequency.harmonic import excitation_lines, harmonic_sweep
+from gearbox_mbs.frequency.linearisation import linear_model, loaded_state
 from gearbox_mbs.mbs.housing import HOUSING_DAMPING_RATIO, with_damping
 from gearbox_mbs.io import (check_writable_folder, DamagedFileError, finite_json, FolderLock, load_npz,
                             remove_stale_temporaries, save_bytes_atomic, save_csv_atomic, save_figure_atomic)
@@ -200,6 +202,8 @@ def run_case(name: str, settings: StudySettings, out_dir, quiet: bool = True) ->
     if housing != "rigid":      # the reduced housing with the study's modal damping
         housing = with_damping(load_housing(housing, element=settings.housing_element), settings.housing_damping_ratio)
     res = Simulation(gb, sc, housing=housing, quiet=quiet, formulation=settings.formulation).run()
+    if settings.housing != "rigid":
+        res.metadata["housing_erp_w"] = housing_erp(gb, sc, housing)
     res.metadata["housing"] = settings.housing
     res.metadata["housing_damping_ratio"] = None if settings.housing == "rigid" else settings.housing_damping_ratio
     res.metadata["study"] = {"case": name, "script": CASES.get(name, "tilt_0p03deg"),
@@ -207,6 +211,21 @@ def run_case(name: str, settings: StudySettings, out_dir, quiet: bool = True) ->
     res.save(results_path(out_dir, name))
     return {"case": name, "status": res.status, "wall_s": time.perf_counter() - t0,
             "steps": res.stats.get("steps"), "message": res.metadata.get("message", "")}
+
+
+#: GMF harmonics of the housing's equivalent radiated power in the study
+ERP_LINES = ("1xGMF", "2xGMF")
+
+
+def housing_erp(gearbox, scenario, housing) -> dict:
+    """Equivalent radiated power of the housing's outer surface [W] at :data:`ERP_LINES` — the harmonic
+    response linearised about the loaded static state at the scenario's speed
+    (:func:`gearbox_mbs.frequency.harmonic.harmonic_sweep`; air, radiation efficiency 1): the housing's noise
+    figure beside the seat accelerations of the time-domain run."""
+    st = loaded_state(linear_model(gearbox, scenario, housing=housing))
+    lines = [ln for ln in excitation_lines(st) if ln.label in ERP_LINES]
+    sw = harmonic_sweep(st, [scenario.speed_rpm], lines=lines, housing_erp=True)
+    return {ln.label: float(np.real(sw.channels["erp.housing"][0, j])) for j, ln in enumerate(sw.lines)}
 
 
 def sweep_case(params: dict, seed: int) -> dict:
@@ -306,6 +325,8 @@ def case_metrics(res) -> dict:
     out["lr_phase_fout_deg"] = float(np.degrees(sig.cross_phase(xs["L"], xs["R"], fs, f_out))) \
         if len(xs["L"]) / fs >= 2.0 / f_out else math.nan
     out.update(housing_metrics(res, gmf, f_out, steady))
+    erp = res.metadata.get("housing_erp_w") or {}
+    out["erp_gmf_w"] = float(erp.get("1xGMF", math.nan))
     out["status"] = res.status
     return out
 
@@ -400,6 +421,9 @@ REASONS = {
                    "casting, its modes damped at the study's ζ (the seed states none), and the sensor is our "
                    "output-seat node, not the seed's node 65181: the GMF transfer differs",
     "housing_none": "no flexible housing in this run (--housing rigid)",
+    "housing_erp": "ours only (the seed gives no radiated power): ρc Σ v_n² A/2 over the outer surface of our "
+                   "housing mesh, from the harmonic response linearised about the loaded static state at the "
+                   "case's speed; radiation efficiency 1 (an upper bound below coincidence)",
     "crowning_force": "in our model the tilt and the eccentricity leave the GMF line within 1 % of the perfect "
                       "gears' (the 0.03° tilt opens the face ends by ±0.063 mm, far less than the ≈ 0.16 mm mean "
                       "tooth deflection under 560 kN·m with the normal stiffness c_γα·b/cos²β_b: full-face contact "
@@ -421,6 +445,8 @@ QUANTITIES = [  # (key, label, unit)
     ("mesh_force_gmf", "mesh force at GMF (larger half; L / R)", "N"),
     ("housing_gmf", "housing acceleration at GMF (radial along the line of action, output seat)", "mm/s²"),
     ("housing_max_gmf", "loudest seat × axis: housing acceleration at GMF", "mm/s²"),
+    ("housing_erp_gmf", "equivalent radiated power of the housing at GMF (harmonic response at the case's speed)",
+     "W"),
     ("crowning_force", "crowning reduction of the mesh force at GMF", "%"),
     ("crowning_housing", "crowning reduction of the housing acceleration at GMF", "%"),
     ("fout_line", "mesh force at the output shaft rotation f_out (L / R)", "N"),
@@ -498,6 +524,10 @@ def comparison_rows(metrics: dict, settings: StudySettings | None = None, rel_ag
         m = metrics.get(case, {})
         add("housing_max_gmf", case, 1e3 * m.get("hacc_max_gmf_ms2", math.nan),
             reason=REASONS["housing_none"] if no_housing else (m.get("hacc_max_channel", "") if m else None))
+    for case in CASES:
+        m = metrics.get(case, {})
+        add("housing_erp_gmf", case, m.get("erp_gmf_w", math.nan), nd=3,
+            reason=REASONS["housing_none"] if no_housing else REASONS["housing_erp"])
     for base, crowned in (("tilt", "crowning_tilt"), ("eccentricity", "crowning_eccentricity")):
         m0, m1 = metrics.get(base, {}), metrics.get(crowned, {})
         l0, l1 = _lr(m0, "gmf"), _lr(m1, "gmf")

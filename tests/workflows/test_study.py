@@ -229,3 +229,22 @@ def test_housing_damping_is_a_validated_study_setting():
     assert StudySettings(housing_damping_ratio=0.01).describe()["housing_damping_ratio"] == 0.01
     with pytest.raises(ParameterError, match="housing_damping_ratio"):
         StudySettings(housing_damping_ratio=1.0)
+
+
+@pytest.mark.slow      # loads (or reduces, on a fresh machine) the coarse housing
+def test_housing_erp_of_a_case_is_quadratic_in_the_load():
+    # perfect gears: the mesh excitation of the linearised model (the loaded static path and the stiffness
+    # fluctuation about it) grows with the torque while every slice stays in contact, so the radiated power at
+    # each GMF harmonic goes with about the torque squared (no reference number). Not exactly: in this model the
+    # GMF mesh force itself grows 2.007× per doubling (measured; the part not proportional to the load is not
+    # identified), the ERP 4.005× (1×GMF) and 4.013× (2×GMF) — hence 2 %; a linear or cubic law would fail
+    from gearbox_mbs.fem.housing import load_housing
+    from gearbox_mbs.simulation import resolve_housing_element
+
+    gb, sc = study.case_setup("perfect", "test")
+    housing = load_housing("coarse", element=resolve_housing_element("coarse", None))
+    one = study.housing_erp(gb, sc, housing)
+    two = study.housing_erp(gb, sc.with_(torque=2.0 * sc.torque), housing)
+    assert set(one) == set(study.ERP_LINES) and all(v > 0 for v in one.values())
+    for line in study.ERP_LINES:
+        assert two[line] == pytest.approx(4.0 * one[line], rel=0.02)
