@@ -5,6 +5,8 @@
 - :mod:`gearbox_mbs.catalog.scenarios` — scenario scripts, each with ``gearbox(level)`` and ``scenario(level)``;
   ``gearbox-mbs run NAME`` runs one by name (:func:`scenario_names`), ``gearbox-mbs run FILE.py`` a script of
   your own written the same way;
+- ``sweeps/`` — sweep definitions (``.toml``) built from bundled scenarios only: ``gearbox-mbs sweep NAME``
+  (:func:`sweep_names`, :func:`sweep_path`);
 - ``meshes/`` — the committed coarse housing mesh and its registry (sha256, unit, counts).
 
 >>> from gearbox_mbs.catalog.scenarios import baseline      # doctest: +SKIP
@@ -22,11 +24,25 @@ from types import ModuleType
 from gearbox_mbs.errors import ParameterError, ScriptError
 
 SCENARIO_DIR = Path(__file__).resolve().parent / "scenarios"
+SWEEP_DIR = Path(__file__).resolve().parent / "sweeps"
 
 
 def scenario_names() -> list[str]:
     """Names of the bundled scenario scripts (``baseline``, ``tilt_0p03deg``, ...), sorted."""
     return sorted(p.stem for p in SCENARIO_DIR.glob("*.py") if not p.stem.startswith("_"))
+
+
+def sweep_names() -> list[str]:
+    """Names of the bundled sweeps (``tilt_sweep``, ``tolerance_mc``, ...), sorted."""
+    return sorted(p.stem for p in SWEEP_DIR.glob("*.toml"))
+
+
+def sweep_path(name: str) -> Path:
+    """The file of the bundled sweep ``name``; unknown name → ParameterError listing them."""
+    if name not in sweep_names():
+        raise ParameterError("sweep", name, f"must be a bundled sweep ({', '.join(sweep_names())}) or a sweep file "
+                             "(.toml, or .py defining SWEEP)")
+    return SWEEP_DIR / f"{name}.toml"
 
 
 def is_path(text) -> bool:

@@ -13,7 +13,9 @@ _OPTIONS = {"out_dir": "--out", "workers": "--workers", "max_attempts": "--max-a
 
 
 def add_arguments(parser):
-    parser.add_argument("sweep", metavar="SWEEP", help="sweep definition (.toml, or .py defining SWEEP)")
+    from gearbox_mbs.catalog import sweep_names
+    parser.add_argument("sweep", metavar="SWEEP", help="a bundled sweep (" + ", ".join(sweep_names()) + ") or a sweep "
+                        "definition (.toml, or .py defining SWEEP)")
     parser.add_argument("--workers", type=int, default=None,
                         help="worker processes (default: CPU count); for Dask, of the LocalCluster started")
     parser.add_argument("--executor", choices=("local", "dask"), default="local",

@@ -15,7 +15,7 @@ from typing import Callable
 
 import numpy as np
 
-from gearbox_mbs.catalog import call_script, import_file_module
+from gearbox_mbs.catalog import call_script, import_file_module, is_path, sweep_path
 from gearbox_mbs.errors import check_choice, check_int, check_real, ParameterError
 
 DEFAULT_RUNNER = "gearbox_mbs.workflows.sweep_runners:run_scenario_case"
@@ -273,7 +273,10 @@ def sweep_from_dict(d: dict, source: str | os.PathLike | None = None) -> Sweep:
 
 
 def load_sweep(path: str | os.PathLike) -> Sweep:
-    """Read a sweep from a ``.toml`` file or from a ``.py`` script defining ``SWEEP`` (a dict) or ``sweep()``."""
+    """Read a sweep from a ``.toml`` file or from a ``.py`` script defining ``SWEEP`` (a dict) or ``sweep()``,
+    or a bundled sweep by name (``"tolerance_mc"``, :func:`gearbox_mbs.catalog.sweep_names`)."""
+    if not is_path(path) and not Path(path).suffix and not Path(path).is_file():
+        path = sweep_path(str(path))
     path = Path(path)
     if not path.is_file():
         raise FileNotFoundError(2, "sweep file not found", str(path))

@@ -16,7 +16,6 @@ import pytest
 from gearbox_mbs.catalog.gearboxes.seed002_deviations import SEED_DEVIATIONS
 from gearbox_mbs.workflows import study
 from gearbox_mbs.workflows.study import StudySettings
-from helpers import REPO
 
 # a tiny run: test model (8/8 shaft elements, 6 slices), rigid housing, 0.03 s load ramp, 0.06 s steady window
 SMALL = StudySettings(level="test", housing="rigid", t_end=0.12, steady_start=0.06)
@@ -174,7 +173,7 @@ def test_sweep_adapter_builds_the_scenario_scripts_deviations(script, params):
     mod = importlib.import_module(f"gearbox_mbs.catalog.scenarios.{script}")
     want = set(mod.scenario("test").deviations["pinion-gear"])
     assert set(standard_deviations(dict(params), defaults=SEED_DEVIATIONS)) == want
-    base = load_sweep(REPO / "models/sweeps/tolerance_mc.toml").base
+    base = load_sweep("tolerance_mc").base
     keys = {k: v for k, v in base.items() if k not in ("level", "housing")}
     assert set(standard_deviations({**keys, **params})) == want
 

@@ -18,6 +18,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from gearbox_mbs.errors import ParameterError
 from gearbox_mbs.workflows import sweep as sw
 from gearbox_mbs.workflows.sweep_runners import amplitude_at, oscillator_case
 from helpers import FAULTY, REPO, TESTS_DIR, interrupt_after, small_sweep
@@ -107,17 +108,22 @@ def test_load_sweep_toml_and_python(tmp_path):
 
 
 def test_shipped_sweeps_load():
+    from gearbox_mbs.catalog import sweep_names
+
+    assert {"tilt_sweep", "tolerance_mc", "oscillator_demo"} <= set(sweep_names())      # bundled, by name
     root = REPO / "models" / "sweeps"
-    tilt = sw.load_sweep(root / "tilt_sweep.toml")
+    tilt = sw.load_sweep("tilt_sweep")
     assert [c.varied["tilt_deg"] for c in tilt.cases()] == [0.0, 0.005, 0.01, 0.015, 0.02, 0.025, 0.03]
-    mc = sw.load_sweep(root / "tolerance_mc.toml").cases()
+    mc = sw.load_sweep("tolerance_mc").cases()
     crown = sorted({c.params["crowning_m"] for c in mc})
     assert crown == [0.0, 2e-5]  # 0.02 mm
     t = np.array([c.params["tilt_deg"] for c in mc])
     e = np.array([c.params["eccentricity_m"] for c in mc])
     assert 0 <= t.min() and t.max() <= 0.03 and 0 <= e.min() and e.max() <= 2e-4  # 0.03°, 0.2 mm
-    relief = sw.load_sweep(root / "tip_relief.toml").cases()   # 11 amounts × 2 speeds
+    relief = sw.load_sweep(root / "tip_relief.toml").cases()   # 11 amounts × 2 speeds (a checkout's models/)
     assert len(relief) == 22 and max(c.params["tip_relief_um"] for c in relief) == 340.0
+    with pytest.raises(ParameterError, match="bundled sweep"):
+        sw.load_sweep("no_such_sweep")
     assert {(c.params["speed_rpm"], c.params["t_end_s"]) for c in relief} == {(600.0, 0.5), (150.0, 0.8)}
 
 

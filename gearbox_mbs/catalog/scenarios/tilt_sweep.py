@@ -4,7 +4,7 @@ Computes, per tilt, the lines the seed discusses: the mesh force of each half at
 the output shaft frequency (7.81 Hz at 600 rpm), the L/R phase of that low-frequency line, and (with a
 flexible housing) the largest housing acceleration at the mesh frequency — all from the steady-state window
 with :mod:`gearbox_mbs.post.signal`. The same sweep runs in parallel and resumably through
-``gearbox-mbs sweep models/sweeps/tilt_sweep.toml``; this script is the direct, sequential version.
+``gearbox-mbs sweep tilt_sweep``; this script is the direct, sequential version.
 
 Usage::
 
