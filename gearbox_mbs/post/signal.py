@@ -1608,8 +1608,10 @@ def estimate_speed_profile(x, fs_hz: float, order: float, speed_range_hz: tuple[
     2. phase demodulation (as Bonnardot, Badaoui, Randall, Danière & Guillet, MSSP 19 (2005) 766–785): the
        signal is shifted by exp(−2πi·order·θ(t)) with the current angle θ, low-passed (Gaussian, σ = 1/5 of
        the distance ``separation_orders`` × the lowest speed to the nearest other line), and the phase left is
-       the angle error × 2π·order; θ is corrected and the step repeated ``iterations`` times. The speed is
-       dθ/dt.
+       the angle error × 2π·order; θ is corrected and the step repeated ``iterations`` times — from the second
+       step on with the line's harmonics h ≤ ``harmonics`` as well, each angle error weighted by (h |z_h|)²
+       sample by sample (a harmonic that a resonance swallows drops out; a stronger 2×GMF sharpens the
+       estimate). The speed is dθ/dt.
 
     Within ≈ 1/(2πσ) of the record's ends the profile rests on the extrapolated end slices: a steady ramp is
     exact there too, a curved profile less so (validation/field_data.md).
@@ -1631,7 +1633,7 @@ def estimate_speed_profile(x, fs_hz: float, order: float, speed_range_hz: tuple[
     iterations : int
         Phase-demodulation steps.
     harmonics : int
-        Harmonics of the tracked line in the ridge score (1: the line alone).
+        Harmonics of the tracked line in the ridge score and the phase demodulation (1: the line alone).
     t0_s : float [s]
         Time of the first sample (for ``ridge_time_s``).
     """
@@ -1715,11 +1717,23 @@ def estimate_speed_profile(x, fs_hz: float, order: float, speed_range_hz: tuple[
         f_hat = np.maximum(f_hat, 0.5 * lo)
     theta = np.concatenate([[0.0], np.cumsum(0.5 * (f_hat[1:] + f_hat[:-1]) / fs)])
     corr = math.inf
-    for _ in range(n_it):
-        z = _lowpass(x * np.exp(-2j * np.pi * o * theta), fs, sigma)
-        dpsi = np.unwrap(np.angle(z))
-        dpsi -= dpsi[0]
-        step = dpsi / (2 * np.pi * o)
+    # harmonics h·order of the line below Nyquist join the demodulation from the second step on: each gives the
+    # angle error from its own phase, weighted by (h |z_h|)² sample by sample (its inverse variance in white
+    # noise), so a stronger 2×GMF sharpens the estimate and a harmonic a resonance swallows drops out
+    n_h = max(1, min(int(harmonics), int(0.5 * fs / (o * hi * (1 + 1e-3)))))
+    for it in range(n_it):
+        steps, weights = [], []
+        for h in range(1, (n_h if it else 1) + 1):
+            z = _lowpass(x * np.exp(-2j * np.pi * h * o * theta), fs, sigma)
+            dpsi = np.unwrap(np.angle(z))
+            steps.append((dpsi - dpsi[0]) / (2 * np.pi * h * o))
+            weights.append((h * np.abs(z)) ** 2)
+        w_sum = np.sum(weights, axis=0)
+        # the harmonics' arbitrary phase offsets aligned on the first one's (weighted mean difference) before they
+        # are combined with weights that vary through the record
+        step = sum(w * (st + np.sum(w * weights[0] * (steps[0] - st)) / np.sum(w * weights[0]))
+                   for w, st in zip(weights, steps)) / np.maximum(w_sum, 1e-300)
+        step -= step[0]
         theta = theta + step
         corr = float(np.max(np.abs(step - step.mean())))
     speed = np.gradient(theta, 1.0 / fs)

@@ -101,6 +101,20 @@ def test_speed_profile_of_an_accelerating_run_up_does_not_lock_on_the_stronger_2
     assert np.median(one_line.speed_hz / f) == pytest.approx(2.0, rel=1e-3)       # what the harmonics prevent
 
 
+def test_speed_profile_survives_a_resonance_that_swallows_the_tracked_line():
+    # the 8 → 12 Hz run-up with its 1×GMF line nearly gone around 10 Hz (down to 2 %: an anti-resonance of the
+    # transfer path) and 2×GMF at 0.5 beside it: the line's harmonics in the demodulation keep the speed within
+    # 0.1 % of the analytic one everywhere; the line alone loses it there (> 1 %)
+    t, f, th = run_up()
+    a1 = 1.0 - 0.98 * np.exp(-((f - 10.0) / 0.4) ** 2)
+    x = a1 * np.cos(2 * np.pi * Z * th) + 0.5 * np.cos(2 * np.pi * 2 * Z * th) \
+        + 0.1 * np.cos(2 * np.pi * (Z + 1) * th) + np.random.default_rng(2).normal(0.0, 0.02, t.size)
+    both = sig.estimate_speed_profile(x, FS, Z, (7.0, 13.0))
+    alone = sig.estimate_speed_profile(x, FS, Z, (7.0, 13.0), harmonics=1)
+    assert np.max(np.abs(both.speed_hz / f - 1)) < 1e-3
+    assert np.max(np.abs(alone.speed_hz / f - 1)) > 1e-2
+
+
 def test_time_synchronous_average_keeps_the_shaft_synchronous_part():
     # the pinion's signal (orders 25, 50 and a local tooth fault: a short pulse once per revolution) plus the
     # mate's mesh sidebands at non-integer pinion orders (32-tooth gear: orders k·25/32) and noise: the TSA over
