@@ -102,8 +102,9 @@ class Simulation:
         metadata (``housing_element``, with ``housing_f1_hz``, the reduced housing's first frequency).
     formulation : 'linear' (default: linear FE rotors about the nominal spin with the same nonlinear mesh
         laws, condensed into one sparse superelement, :mod:`gearbox_mbs.mbs.linear_model`) or 'nonlinear'
-        (geometrically exact spinning beams, :mod:`gearbox_mbs.mbs.builder`; no shaft material damping: Exudyn
-        1.13.6's beam ignores the section damping matrix); recorded in the metadata
+        (geometrically exact spinning beams, :mod:`gearbox_mbs.mbs.builder`; their material damping β K applied by
+        :class:`gearbox_mbs.mbs.shaft.ShaftDamping`, as Exudyn 1.13.6's beam ignores the section damping
+        matrix); recorded in the metadata
     """
 
     def __init__(self, gearbox: GearTrain, scenario: Scenario, housing="rigid", solver: SolverSettings | None = None,

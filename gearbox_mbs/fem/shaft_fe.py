@@ -73,7 +73,7 @@ def shaft_matrices(z: np.ndarray, sections: list, damping_beta: float = 0.0):
     ----------
     z : (n,) increasing node positions along the axis [m]
     sections : n − 1 section dicts (see :func:`element_matrices`), one per element
-    damping_beta : stiffness-proportional damping D = β K [s] (the beams' section damping)
+    damping_beta : stiffness-proportional damping D = β K [s] (the shafts' material damping)
 
     Returns
     -------

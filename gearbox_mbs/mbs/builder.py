@@ -32,7 +32,7 @@ from gearbox_mbs.inputs.scenario import Scenario
 from gearbox_mbs.inputs.train import FACE_TIE_FACTOR, GearTrain
 from gearbox_mbs.mbs.housing import add_housing
 from gearbox_mbs.mbs.laws import AxialTorque, CombinedLaw, SpeedDrive, TiltSpring
-from gearbox_mbs.mbs.shaft import nearest_node, node_positions, P_REF_Z, section_properties
+from gearbox_mbs.mbs.shaft import nearest_node, node_positions, P_REF_Z, section_properties, ShaftDamping
 
 
 @dataclass
@@ -405,15 +405,20 @@ def build_model(train: GearTrain, scenario: Scenario, housing=None, drive_freque
         nodes = [mbs.AddNode(eii.NodeRigidBodyEP(
             referenceCoordinates=[x0, y0, float(zi)] + list(P_REF_Z), initialVelocities=[0, 0, 0] + list(ep_t),
             visualization=eii.VNodeRigidBodyEP(show=False))) for zi in z]
-        for e, sp in enumerate(shaft_sections(train, sh.name, z)):
+        sections = shaft_sections(train, sh.name, z)
+        for e, sp in enumerate(sections):
             sec = exu.BeamSection()
             sec.stiffnessMatrix = sp["stiffness"]
-            sec.dampingMatrix = sp["damping"]
+            # Exudyn 1.13.6's beam ignores the section damping; β K is applied by ShaftDamping below (a zero
+            # here keeps a later Exudyn that reads it from damping twice)
+            sec.dampingMatrix = np.zeros((6, 6))
             sec.massPerLength = sp["mass_per_length"]
             sec.inertia = sp["inertia"]
             mbs.AddObject(eii.ObjectBeamGeometricallyExact(
                 nodeNumbers=[nodes[e], nodes[e + 1]], length=float(z[e + 1] - z[e]), sectionData=sec,
                 visualization=eii.VObjectBeamGeometricallyExact(show=show)))
+        if sh.damping_beta > 0:
+            _add_generic(mbs, eii, nodes, ShaftDamping(z, sections, sh.damping_beta))
         shaft_nodes[sh.name] = nodes
 
     # ---------------- gear halves (rigid bodies on the shaft node at the half centre)

@@ -1,11 +1,14 @@
-"""Shaft discretisation: node placement and beam cross-section data (pure numpy, no Exudyn here)."""
+"""Shaft discretisation: node placement, beam cross-section data and the beams' damping force (pure numpy, no
+Exudyn here)."""
 
 from __future__ import annotations
 
 import math
 
 import numpy as np
+import scipy.sparse as sps
 
+from gearbox_mbs.fem.shaft_fe import NODE_DOF, shaft_matrices
 from gearbox_mbs.inputs.train import Shaft, ShaftSegment
 
 #: Euler parameters of the node reference rotation that maps the beam axis (local x) onto global z
@@ -82,3 +85,70 @@ def nearest_node(z_nodes: np.ndarray, z: float) -> int:
     if abs(z_nodes[i] - z) > 1e-6:
         raise ValueError(f"no shaft node at z = {z} m (nearest {z_nodes[i]} m)")
     return i
+
+
+def _ep_g(p: np.ndarray) -> np.ndarray:
+    """(n, 3, 4) matrices G of Euler parameters ``p`` (n, 4): global angular velocity ω = G ṗ."""
+    p0, p1, p2, p3 = p.T
+    return 2.0 * np.stack([np.stack([-p1, p0, -p3, p2], -1), np.stack([-p2, p3, p0, -p1], -1),
+                           np.stack([-p3, -p2, p1, p0], -1)], 1)
+
+
+class ShaftDamping:
+    """Stiffness-proportional damping D = β K of a shaft's beams as a force on its nodes' coordinates.
+
+    Exudyn 1.13.6's ``ObjectBeamGeometricallyExact`` ignores ``BeamSection.dampingMatrix``
+    (validation/exudyn_beam_damping.py), so the nonlinear formulation applies the damping here: the linear FE
+    rotor matrix K of the same elements (:func:`gearbox_mbs.fem.shaft_fe.shaft_matrices`, axis along global z)
+    acts on the nodes' global velocities and angular velocities, F = −β K [v; ω] — the damping the linear
+    formulation holds (β K on its inertial coordinates), zero for every rigid motion of the shaft including
+    its spin. Node coordinates as ``NodeRigidBodyEP`` (position 3, Euler parameters 4, relative to the reference
+    ``p_ref``); the torques enter the Euler-parameter equations as Gᵀ M (ω = G ṗ).
+
+    Parameters
+    ----------
+    z : (n,) node positions along the axis [m]; sections : the n − 1 element sections
+        (:func:`section_properties`); beta : β [s]; p_ref : (4,) reference Euler parameters of the nodes
+    """
+
+    def __init__(self, z, sections, beta: float, p_ref=None):
+        self.n = n = len(z)
+        self.beta = float(beta)
+        self.D = shaft_matrices(np.asarray(z, float), list(sections), self.beta)[2].tocsr()
+        self.p_ref = np.asarray(P_REF_Z if p_ref is None else p_ref, float)
+        # the pattern of A = diag(I₃, G) per node (6n × 7n): 3 + 12 entries per node, G row-major
+        i = np.arange(n)[:, None]
+        rows = np.concatenate([6 * i + np.arange(3), 6 * i + 3 + np.repeat(np.arange(3), 4)[None, :]], 1)
+        cols = np.concatenate([7 * i + np.arange(3), 7 * i + 3 + np.tile(np.arange(4), 3)[None, :]], 1)
+        self._a_rows, self._a_cols = rows.ravel(), cols.ravel()
+
+    def _ep(self, q):
+        return (self.p_ref[None, :] + np.asarray(q, float).reshape(self.n, 7)[:, 3:]).T
+
+    def force(self, t, q, q_t) -> np.ndarray:
+        """Generalised damping force on the 7 n node coordinates [N, N·m per unit Euler parameter]."""
+        p0, p1, p2, p3 = self._ep(q)
+        qd = np.asarray(q_t, float).reshape(self.n, 7)
+        d0, d1, d2, d3 = qd[:, 3:].T
+        vel = np.empty((self.n, NODE_DOF))
+        vel[:, :3] = qd[:, :3]
+        vel[:, 3] = 2.0 * (-p1 * d0 + p0 * d1 - p3 * d2 + p2 * d3)
+        vel[:, 4] = 2.0 * (-p2 * d0 + p3 * d1 + p0 * d2 - p1 * d3)
+        vel[:, 5] = 2.0 * (-p3 * d0 - p2 * d1 + p1 * d2 + p0 * d3)
+        f = -(self.D @ vel.ravel()).reshape(self.n, NODE_DOF)
+        mx, my, mz = f[:, 3], f[:, 4], f[:, 5]
+        out = np.empty((self.n, 7))
+        out[:, :3] = f[:, :3]
+        out[:, 3] = 2.0 * (-p1 * mx - p2 * my - p3 * mz)
+        out[:, 4] = 2.0 * (p0 * mx + p3 * my - p2 * mz)
+        out[:, 5] = 2.0 * (-p3 * mx + p0 * my + p1 * mz)
+        out[:, 6] = 2.0 * (p2 * mx - p1 * my + p0 * mz)
+        return out.ravel()
+
+    def jacobian(self, t, q, q_t, f_q=1.0, f_qt=0.0):
+        """f_qt ∂(−Q)/∂q̇ = f_qt Aᵀ D A (A = diag(I₃, G) per node), sparse; the dependence of G on q is left
+        out (a modified-Newton Jacobian; the force itself is exact)."""
+        G = _ep_g(self._ep(q).T)
+        data = np.concatenate([np.ones((self.n, 3)), G.reshape(self.n, 12)], 1).ravel()
+        A = sps.csr_matrix((data, (self._a_rows, self._a_cols)), shape=(6 * self.n, 7 * self.n))
+        return (f_qt * (A.T @ (self.D @ A))).tocsr()
