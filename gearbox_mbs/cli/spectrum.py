@@ -238,7 +238,8 @@ def analyse(path, *, channel=None, fs_hz=None, teeth=None, speed_rpm=None, mate_
         warnings += out_welch.pop("warnings")
     envelope = None
     if envelope_gmf is not None or envelope_band_hz is not None:
-        out_env, *envelope = envelope_block(t, x, s.fs_hz, gmf, shafts_lab, harmonic=envelope_gmf, band_hz=envelope_band_hz,
+        out_env, *envelope = envelope_block(t, x, s.fs_hz, gmf, shafts_lab, harmonic=envelope_gmf,
+                                            band_hz=envelope_band_hz,
                                  width_hz=envelope_width_hz, window=window, n_peaks=n_peaks,
                                  threshold_db=threshold_db, n_shaft_harmonics=n_shaft_harmonics,
                                  label_tol_hz=label_tol_hz)
@@ -271,8 +272,9 @@ def joint_speed(outs) -> dict | None:
     chi2 = float(np.sum(w * (s - mean) ** 2) / (s.size - 1))
     notices = []
     if chi2 > 9.0:
+        own = ", ".join(f"{v:.7g}" for v in s)
         notices.append(f"the channels' own speed estimates disagree beyond their uncertainties (χ²/dof = {chi2:.3g}; "
-                       f"{', '.join(f'{v:.7g}' for v in s)} rpm): the joint speed {mean:.7g} rpm is their weighted mean")
+                       f"{own} rpm): the joint speed {mean:.7g} rpm is their weighted mean")
     return {"speed_rpm": mean, "speed_rpm_std": float(np.sum(w) ** -0.5), "chi2_per_dof": chi2, "notices": notices}
 
 
@@ -331,7 +333,8 @@ def welch_block(x, fs_hz, segment_s, overlap, window, gmf, shafts, *, n_peaks=20
 
 def envelope_block(t, x, fs_hz, gmf, shafts, *, harmonic=None, band_hz=None, width_hz=None, window="hann",
                    n_peaks=20, threshold_db=50.0, n_shaft_harmonics=6, label_tol_hz=None):
-    """``(block, spectrum, peaks)``: the ``envelope`` block — the envelope spectrum of the band ``harmonic``×GMF ± ``width_hz``/2 (default
+    """``(block, spectrum, peaks)``: the ``envelope`` block — the envelope spectrum of the band
+    ``harmonic``×GMF ± ``width_hz``/2 (default
     width one GMF) or of ``band_hz`` = (LO, HI) [Hz] (:func:`gearbox_mbs.post.signal.envelope_signal`), its
     lines standing above its noise labelled as shaft harmonics, and the least-squares line table of the shaft harmonics
     1…``n_shaft_harmonics`` below half the band width (the modulations the band holds)."""

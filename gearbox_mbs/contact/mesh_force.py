@@ -794,8 +794,8 @@ class SlicedHalfMesh:
             gv = self.gap.many(pn[:, 0] + W[:, 5], pn[:, 1] + W[:, 11])
             if len(gv) == 3:
                 gv = (*gv, *(-g for g in gv))
-            gaps = np.ascontiguousarray(np.stack([np.broadcast_to(np.asarray(g, float), (len(t), self.geometry.n_slices))
-                                                  for g in gv], axis=1))
+            shape = (len(t), self.geometry.n_slices)
+            gaps = np.ascontiguousarray(np.stack([np.broadcast_to(np.asarray(g, float), shape) for g in gv], axis=1))
         else:
             gaps = np.array([self._kernel_gaps(pn[m, 0] + W[m, 5], pn[m, 1] + W[m, 11]) for m in range(len(t))])
         st = self.stiffness

@@ -396,7 +396,8 @@ def harmonic_sweep(state, speeds_rpm, lines=None, method: str = "periodic", n_co
                         out["erp.housing"][i, j] = total
                         for reg, A in forms.items():
                             if reg != "total":
-                                region_power[reg] = region_power.get(reg, 0.0) + float(nu * nu * np.real(sq.conj() @ A @ sq))
+                                pw = float(nu * nu * np.real(sq.conj() @ A @ sq))
+                                region_power[reg] = region_power.get(reg, 0.0) + pw
                         if loudest is None or total > loudest[0]:
                             loudest = (total, i, j, sq, nu)
                 out[f"torque.{model.drive_node[0]}"][i, j] = -(kp + 1j * nu * kd) * W[d]

@@ -16,8 +16,8 @@ MIN_STEPS_PER_MESH = 40
 
 def simulation_settings(n_steps: int, dt: float, *, method: str = "generalized-alpha", newton_rtol: float = 1e-4,
                         newton_atol: float = 1e-10, newton_max_iter: int = 25, modified_newton: bool = True,
-                        jacobian_every_step: bool = False, newton_contractivity: float = 0.1, spectral_radius: float = 0.8,
-                        adaptive_step: bool = False, threads: int = 1):
+                        jacobian_every_step: bool = False, newton_contractivity: float = 0.1,
+                        spectral_radius: float = 0.8, adaptive_step: bool = False, threads: int = 1):
     """Exudyn settings for ``n_steps`` fixed steps of ``dt`` [s]: Newmark (β = ¼, γ = ½, index-2 constraints)
     or generalized-α (ρ∞ = ``spectral_radius``), in-memory sensors, sparse solver, no console output."""
     import exudyn as exu
