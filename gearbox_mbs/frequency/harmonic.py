@@ -443,7 +443,8 @@ def _contact_check(state, speeds, hs, U_all, cW):
 
 
 def order_cut_figure(sweep: HarmonicSweep, channels=None, labels=None):
-    """Order cuts: amplitude of each line against speed, one panel per channel group."""
+    """Order cuts: amplitude of each line against speed, one panel per channel group (its six loudest channels,
+    four decades)."""
     import matplotlib.pyplot as plt
 
     labels = labels or [ln.label for ln in sweep.lines if ln.label.endswith("xGMF")]
@@ -454,18 +455,23 @@ def order_cut_figure(sweep: HarmonicSweep, channels=None, labels=None):
     units = {"mesh_force": "N", "dte": "m", "bearing_force": "N", "housing_acc": "m/s²", "torque": "N·m",
              "erp": "W"}
     for ax, (group, names) in zip(axes[:, 0], groups.items()):
-        for c, name in enumerate(names[:6]):
+        # the six loudest channels of the group that carry a signal (e.g. a floating bearing has no axial force)
+        peak = {name: max(float(sweep.amplitude(name, lab).max()) for lab in labels) for name in names}
+        shown = sorted((n for n in names if peak[n] > 0), key=lambda n: -peak[n])[:6]
+        top = max([peak[n] for n in shown], default=1.0)
+        for c, name in enumerate(sorted(shown, key=names.index)):
             for j, lab in enumerate(labels):
                 y = sweep.amplitude(name, lab)
                 ax.semilogy(sweep.speed_rpm, np.maximum(y, 1e-300), color=f"C{c}", ls=("-", "--", ":", "-.")[j % 4],
                             lw=1.1, label=f"{name.split('.', 1)[1]} {lab}")
+        ax.set_ylim(1e-4 * top, 3.0 * top)            # four decades below the loudest line
         lost = sweep.contact_lost
         if lost.any():
             ax.fill_between(sweep.speed_rpm, 0, 1, where=lost, transform=ax.get_xaxis_transform(), color="0.85",
                             label="contact lost (linearisation ends)")
         ax.set_ylabel(f"{group} [{units.get(group, '')}]")
         ax.grid(alpha=0.3, which="both")
-        ax.legend(fontsize=6, ncol=3, loc="best")
+        ax.legend(fontsize=6, ncol=4, loc="lower right", framealpha=0.6)
     axes[-1, 0].set_xlabel("drive speed [rpm]")
     fig.suptitle("Order cuts of the harmonic speed sweep (peak amplitudes)")
     fig.tight_layout()
