@@ -8,7 +8,7 @@ import math
 import numpy as np
 import scipy.sparse as sps
 
-from gearbox_mbs.fem.shaft_fe import NODE_DOF, shaft_matrices
+from gearbox_mbs.fem.shaft_fe import shaft_matrices
 from gearbox_mbs.inputs.train import Shaft, ShaftSegment
 
 #: Euler parameters of the node reference rotation that maps the beam axis (local x) onto global z
@@ -126,24 +126,15 @@ class ShaftDamping:
         return (self.p_ref[None, :] + np.asarray(q, float).reshape(self.n, 7)[:, 3:]).T
 
     def force(self, t, q, q_t) -> np.ndarray:
-        """Generalised damping force on the 7 n node coordinates [N, N·m per unit Euler parameter]."""
-        p0, p1, p2, p3 = self._ep(q)
-        qd = np.asarray(q_t, float).reshape(self.n, 7)
-        d0, d1, d2, d3 = qd[:, 3:].T
-        vel = np.empty((self.n, NODE_DOF))
-        vel[:, :3] = qd[:, :3]
-        vel[:, 3] = 2.0 * (-p1 * d0 + p0 * d1 - p3 * d2 + p2 * d3)
-        vel[:, 4] = 2.0 * (-p2 * d0 + p3 * d1 + p0 * d2 - p1 * d3)
-        vel[:, 5] = 2.0 * (-p3 * d0 - p2 * d1 + p1 * d2 + p0 * d3)
-        f = -(self.D @ vel.ravel()).reshape(self.n, NODE_DOF)
-        mx, my, mz = f[:, 3], f[:, 4], f[:, 5]
-        out = np.empty((self.n, 7))
-        out[:, :3] = f[:, :3]
-        out[:, 3] = 2.0 * (-p1 * mx - p2 * my - p3 * mz)
-        out[:, 4] = 2.0 * (p0 * mx + p3 * my - p2 * mz)
-        out[:, 5] = 2.0 * (-p3 * mx + p0 * my + p1 * mz)
-        out[:, 6] = 2.0 * (p2 * mx - p1 * my + p0 * mz)
-        return out.ravel()
+        """Generalised damping force on the 7 n node coordinates [N, N·m per unit Euler parameter] (compiled:
+        :func:`gearbox_mbs.mbs.shaft_kernel.shaft_damping_force`)."""
+        from gearbox_mbs.mbs.shaft_kernel import shaft_damping_force
+
+        out = np.empty(7 * self.n)
+        D = self.D
+        shaft_damping_force(np.asarray(q, float), np.asarray(q_t, float), self.p_ref, D.indptr, D.indices, D.data,
+                            out)
+        return out
 
     def jacobian(self, t, q, q_t, f_q=1.0, f_qt=0.0):
         """f_qt ∂(−Q)/∂q̇ = f_qt Aᵀ D A (A = diag(I₃, G) per node), sparse; the dependence of G on q is left
