@@ -238,7 +238,7 @@ def waterfall_figure(wf: OrderWaterfall, *, order_max: float | None = None, db_r
     ax.set_xlim(0, omax)
     ax.set_xlabel(f"order of shaft '{wf.shaft}' [-]" if wf.shaft else "order [-]")
     ax.set_ylabel("shaft speed [1/min]")
-    ax.set_title(f"{wf.channel}: order waterfall ({wf.revs_per_slice:g} rev per slice)", fontsize=10)
+    ax.set_title(f"{wf.channel}: order waterfall ({wf.revs_per_slice:.3g} rev per slice)", fontsize=10)
     unit = wf.unit or "unit"
     fig.colorbar(pm, ax=ax, label=f"amplitude [dB re 1 {unit}]")
     return fig
