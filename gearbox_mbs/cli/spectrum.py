@@ -137,9 +137,10 @@ def analyse(path, *, channel=None, fs_hz=None, teeth=None, speed_rpm=None, mate_
             window="hann", n_peaks=20, threshold_db=50.0, fmax_hz=None, speed_tolerance_pct=2.0, label_tol_hz=None,
             speed_exact=False, n_sidebands=3, n_shaft_harmonics=6, orders=False, speed_channel=None,
             tacho_channel=None, pulses_per_rev=1, speed_range_rpm=None, track_order=None, welch_segment_s=None,
-            welch_overlap=0.5, envelope_gmf=None, envelope_band_hz=None, envelope_width_hz=None):
+            welch_overlap=0.5, envelope_gmf=None, envelope_band_hz=None, envelope_width_hz=None, speed_only=False):
     """Read, cut, transform, fit the gear lines and label → (signal, spectrum, peaks, result dict, Welch
-    spectrum or None).
+    spectrum or None, envelope (spectrum, peaks) or None); with ``speed_only`` just the running speed: the dict
+    ``speed_rpm`` [rpm] with ``speed_rpm_nominal``, ``speed_rpm_std``, ``speed_source``, ``speed_drift``.
 
     A nominal speed from the command line is refined from the data (±``speed_tolerance_pct`` [%]) unless
     ``speed_exact``; a results file's own operating point is exact. ``speed_range_rpm`` ("LO,HI" or a pair
@@ -178,14 +179,16 @@ def analyse(path, *, channel=None, fs_hz=None, teeth=None, speed_rpm=None, mate_
         t_last = s.t0_s + (s.values.size - 1) / s.fs_hz
         t_start_s = check_real("--t-start", t_start_s, min(0.0, s.t0_s), t_last, unit="s")
     t, x = s.steady(t_start_s)
-    spec = sig.amplitude_spectrum(x, s.fs_hz, window)
-    notices = list(s.notices) + range_notice
     from_results = teeth is None and "mesh_frequency_hz" in hints
     gmf, shafts, speed_used, speed_info, more = running_speed(t, x, gmf, shafts, speed_rpm,
                                                               exact=speed_exact or from_results,
                                                               tolerance_pct=tol, fmax_hz=fmax_hz)
     if from_results:
         speed_info["speed_source"] = "results file"
+    if speed_only:
+        return {"speed_rpm": speed_used, **speed_info}
+    spec = sig.amplitude_spectrum(x, s.fs_hz, window)
+    notices = list(s.notices) + range_notice
     notices += more
     warnings = []
     if hints.get("status", "ok") != "ok":
@@ -508,7 +511,7 @@ def run(args) -> int:
     channels = channel_list(args.file, args.channel)
     if len(channels) > 1 and args.waterfall:
         raise ParameterError("--waterfall", args.waterfall, f"takes one channel ({len(channels)} given in --channel)")
-    def analyse_all(speed_rpm, speed_exact):
+    def analyse_all(speed_rpm, speed_exact, speed_only=False):
         return [analyse(args.file, channel=c, fs_hz=args.fs, teeth=args.teeth, speed_rpm=speed_rpm,
                         mate_teeth=args.mate_teeth, t_start_s=args.t_start, window=args.window, n_peaks=args.n_peaks,
                         threshold_db=args.threshold_db, fmax_hz=args.fmax, speed_tolerance_pct=args.speed_tolerance,
@@ -517,13 +520,14 @@ def run(args) -> int:
                         tacho_channel=args.tacho_channel, pulses_per_rev=args.pulses_per_rev,
                         speed_range_rpm=args.speed_range, track_order=args.track_order, welch_segment_s=args.welch,
                         welch_overlap=args.welch_overlap, envelope_gmf=args.envelope_gmf,
-                        envelope_band_hz=args.envelope_band, envelope_width_hz=args.envelope_width)
+                        envelope_band_hz=args.envelope_band, envelope_width_hz=args.envelope_width,
+                        speed_only=speed_only)
                 for c in channels]
-    results = analyse_all(args.speed_rpm, args.speed_exact)
-    joint = joint_speed([r[3] for r in results]) if len(results) > 1 else None
-    if joint is not None:          # every channel again at the one speed of the shafts, estimated from all
-        own = [r[3] for r in results]
-        results = analyse_all(joint["speed_rpm"], True)
+    # several channels: each one's own running speed first, then every table at their joint speed
+    own = analyse_all(args.speed_rpm, args.speed_exact, speed_only=True) if len(channels) > 1 else []
+    joint = joint_speed(own) if own else None
+    results = analyse_all(args.speed_rpm, args.speed_exact) if joint is None else analyse_all(joint["speed_rpm"], True)
+    if joint is not None:
         for r, o in zip(results, own):
             r[3].update(speed_rpm_nominal=o["speed_rpm_nominal"], speed_rpm_std=joint["speed_rpm_std"],
                         speed_source=f"joint estimate over {len(own)} channels", speed_drift=o["speed_drift"],

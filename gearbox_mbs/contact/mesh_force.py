@@ -62,6 +62,14 @@ StiffnessFn = Callable[[float], tuple[np.ndarray, np.ndarray]]
 GapFn = Callable[[float, float], tuple[np.ndarray, np.ndarray, np.ndarray]]
 
 
+def _both_flanks(gv) -> tuple:
+    """The six gap arrays of a :data:`GapFn` result: its drive- and back-flank triples, or g_back = −g for a
+    drive-flank-only triple."""
+    if len(gv) == 3:
+        return (*gv, *(-g for g in gv))
+    return tuple(gv)
+
+
 # --------------------------------------------------------------------------------------------------
 # Euler parameters → small-motion vector
 # --------------------------------------------------------------------------------------------------
@@ -396,11 +404,7 @@ class SlicedHalfMesh:
         if self.gap is None:
             z = self._zeros
             return z, z, z, z, z, z
-        gv = self.gap(phi1, phi2)
-        if len(gv) == 3:
-            g, dg1, dg2 = gv
-            return g, dg1, dg2, -g, -dg1, -dg2
-        return tuple(gv)
+        return _both_flanks(self.gap(phi1, phi2))
 
     def slices(self, w, w_t, phis, omega):
         """Per-slice state: deflections, contact masks, forces and the pieces of their derivatives."""
@@ -791,9 +795,7 @@ class SlicedHalfMesh:
         if self.gap is None:
             gaps = np.zeros((1, 6, self.geometry.n_slices))
         elif hasattr(self.gap, "many"):
-            gv = self.gap.many(pn[:, 0] + W[:, 5], pn[:, 1] + W[:, 11])
-            if len(gv) == 3:
-                gv = (*gv, *(-g for g in gv))
+            gv = _both_flanks(self.gap.many(pn[:, 0] + W[:, 5], pn[:, 1] + W[:, 11]))
             shape = (len(t), self.geometry.n_slices)
             gaps = np.ascontiguousarray(np.stack([np.broadcast_to(np.asarray(g, float), shape) for g in gv], axis=1))
         else:

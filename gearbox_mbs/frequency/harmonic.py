@@ -48,6 +48,7 @@ from gearbox_mbs.fem.shaft_fe import PHI
 from gearbox_mbs.frequency.linearisation import exact_ratios, mesh_periods
 from gearbox_mbs.frequency.radiation import SurfaceRadiation
 from gearbox_mbs.mbs.housing import interface_sign, sensor_node
+from gearbox_mbs.post.run_info import shaft_order
 
 AXES = ("x", "y", "z")
 #: harmonic solution methods (see :func:`harmonic_sweep`)
@@ -69,9 +70,7 @@ class Line:
 def shaft_labels(model) -> dict:
     """Shaft name → ``f1`` (drive shaft), ``f2``, … in the order of the model's speed ratios (as the results
     files, :func:`gearbox_mbs.post.run_info.operating_point`)."""
-    ratios = model.ratios
-    names = sorted(ratios, key=lambda k: (abs(float(ratios[k])) != 1.0, list(ratios).index(k)))
-    return {n: f"f{i + 1}" for i, n in enumerate(names)}
+    return {n: f"f{i + 1}" for i, n in enumerate(shaft_order(model.ratios))}
 
 
 def excitation_lines(state, n_harmonics: int = 4, n_sidebands: int = 3, n_shaft_orders: int = 6) -> list:

@@ -580,18 +580,25 @@ def slice_gap_flanks_many(devs, half: str, slices: HelixSlices, mesh_phase, thet
                           drive_sign: int = 1):
     """:func:`slice_gap_flanks` at N states at once: ``mesh_phase`` [cycles], ``theta_pinion``, ``theta_gear``
     [rad] arrays (N,) → the 6-tuple of (N, S) arrays [m, m/rad] — from :func:`mounting_gap_coefficients` where
-    they exist, else state by state."""
+    they exist (:func:`gaps_from_coefficients`), else state by state."""
     phase, tp, tg = (np.atleast_1d(np.asarray(a, float)) for a in (mesh_phase, theta_pinion, theta_gear))
     if not (phase.shape == tp.shape == tg.shape) or phase.ndim != 1:
         raise ParameterError("mesh_phase / theta_pinion / theta_gear", f"shapes {phase.shape} / {tp.shape} / "
                              f"{tg.shape}", "must be 1-D arrays of one length")
     coef = mounting_gap_coefficients(devs, half, slices, drive_sign)
-    if coef is None:
-        rows = [slice_gap_flanks(devs, half, slices, *a, drive_sign) for a in zip(phase, tp, tg)]
-        return tuple(np.array([r[k] for r in rows]).reshape(phase.size, slices.n_slices) for k in range(6))
+    if coef is not None:
+        return gaps_from_coefficients(coef, tp, tg)
+    rows = [slice_gap_flanks(devs, half, slices, *a, drive_sign) for a in zip(phase, tp, tg)]
+    return tuple(np.array([r[k] for r in rows]).reshape(phase.size, slices.n_slices) for k in range(6))
+
+
+def gaps_from_coefficients(coef: np.ndarray, theta_pinion, theta_gear) -> tuple:
+    """The 6-tuple of gap arrays (N, S) [m, m/rad] at shaft angles (N,) [rad] from the harmonics ``coef``
+    (2, 5, S) of :func:`mounting_gap_coefficients` (the compiled kernel of the linear formulation evaluates the
+    same expressions)."""
+    tp, tg = np.atleast_1d(np.asarray(theta_pinion, float)), np.atleast_1d(np.asarray(theta_gear, float))
     c1, s1, c2, s2 = (f(t)[:, None] for t in (tp, tg) for f in (np.cos, np.sin))
     out = []
     for C, P1, Q1, P2, Q2 in coef:
         out += [C + c1 * P1 + s1 * Q1 + c2 * P2 + s2 * Q2, c1 * Q1 - s1 * P1, c2 * Q2 - s2 * P2]
     return tuple(out)
-

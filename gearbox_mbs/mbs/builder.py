@@ -23,8 +23,8 @@ import numpy as np
 
 from gearbox_mbs.contact.mesh_force import half_mesh_geometry, LinearSpurMesh, SlicedHalfMesh, TabulatedStiffness
 from gearbox_mbs.errors import ParameterError
-from gearbox_mbs.geometry.deviations import (half_normal_backlash, HalfDeviation, mounting_gap_coefficients,
-                                             slice_gap_flanks, slice_gap_flanks_many)
+from gearbox_mbs.geometry.deviations import (gaps_from_coefficients, half_normal_backlash, HalfDeviation,
+                                             mounting_gap_coefficients, slice_gap_flanks, slice_gap_flanks_many)
 from gearbox_mbs.geometry.involute import pair_geometry
 from gearbox_mbs.geometry.iso6336 import iso6336_stiffness
 from gearbox_mbs.geometry.slices import HelixSlices, normal_sign
@@ -195,7 +195,7 @@ def shaft_sections(train: GearTrain, shaft_name: str, z: np.ndarray) -> list:
     """Section data (:func:`section_properties`) of each element between the nodes ``z`` [m], with the gear
     attachment of :class:`~gearbox_mbs.inputs.train.GearOnShaft`: under a gear with ``hub_diameter`` the
     stiffness of the shaft-and-hub section (its extra mass in the gap only), under a face-attached half
-    :data:`~gearbox_mbs.inputs.train.FACE_TIE_FACTOR` × the stiffness (and stiffness-proportional damping)."""
+    :data:`~gearbox_mbs.inputs.train.FACE_TIE_FACTOR` × the stiffness (and so × the shaft's β K damping)."""
     sh = train.shaft(shaft_name)
     gears = [g for g in train.gears if g.shaft == shaft_name]
     out = []
@@ -213,7 +213,7 @@ def shaft_sections(train: GearTrain, shaft_name: str, z: np.ndarray) -> list:
                 keep = ("mass_per_length", "inertia") if under_face else ()
                 sp = {**hub, **{k: sp[k] for k in keep}}
             if under_face and g.attachment == "face":
-                sp = {**sp, "stiffness": FACE_TIE_FACTOR * sp["stiffness"], "damping": FACE_TIE_FACTOR * sp["damping"]}
+                sp = {**sp, "stiffness": FACE_TIE_FACTOR * sp["stiffness"]}
         out.append(sp)
     return out
 
@@ -552,11 +552,15 @@ def _gap_function(devs, half: str, slices: HelixSlices, dphase: float, drive_sig
     def gap(phi1, phi2):
         return slice_gap_flanks(devs, half, slices, phi1 * dphase, phi1, phi2, drive_sign)
 
+    coefficients = mounting_gap_coefficients(devs, half, slices, drive_sign)
+
     def many(phi1, phi2):
+        if coefficients is not None:
+            return gaps_from_coefficients(coefficients, phi1, phi2)
         phi1 = np.asarray(phi1, float)
         return slice_gap_flanks_many(devs, half, slices, phi1 * dphase, phi1, phi2, drive_sign)
     gap.many = many
-    gap.coefficients = mounting_gap_coefficients(devs, half, slices, drive_sign)
+    gap.coefficients = coefficients
     return gap
 
 

@@ -19,8 +19,9 @@ P_REF_Z = np.array([math.cos(-math.pi / 4), 0.0, math.sin(-math.pi / 4), 0.0])
 def section_properties(seg: ShaftSegment, shaft: Shaft) -> dict:
     """Cross-section data of a (hollow) circular segment for a geometrically exact beam along local x.
 
-    Returns ``stiffness`` (6×6 diag [EA, κGA, κGA, GJ, EI, EI]), ``damping`` (β × stiffness),
-    ``mass_per_length`` [kg/m], ``inertia`` (3×3 ρ diag[J, I, I]) [kg·m], ``area`` [m²], ``I`` [m⁴].
+    Returns ``stiffness`` (6×6 diag [EA, κGA, κGA, GJ, EI, EI]), ``mass_per_length`` [kg/m], ``inertia``
+    (3×3 ρ diag[J, I, I]) [kg·m], ``area`` [m²], ``I`` [m⁴] (the shaft's damping β K is built from the
+    stiffness where it is applied: :func:`gearbox_mbs.fem.shaft_fe.shaft_matrices`, :class:`ShaftDamping`).
     """
     mat = shaft.material
     do, di = seg.outer_diameter, seg.inner_diameter
@@ -39,8 +40,8 @@ def section_properties(seg: ShaftSegment, shaft: Shaft) -> dict:
     G = E / (2 * (1 + nu))
     K = np.diag([E * area, kappa * G * area, kappa * G * area, G * J, E * I, E * I])
     rho = mat.density
-    return dict(stiffness=K, damping=shaft.damping_beta * K, mass_per_length=rho * area,
-                inertia=rho * np.diag([J, I, I]), area=area, I=I, kappa=kappa)
+    return dict(stiffness=K, mass_per_length=rho * area, inertia=rho * np.diag([J, I, I]), area=area, I=I,
+                kappa=kappa)
 
 
 def node_positions(shaft: Shaft, required_z) -> np.ndarray:

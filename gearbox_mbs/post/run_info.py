@@ -61,6 +61,12 @@ class RunInfo:
         return abs(self.shaft_speed_ratios[shaft]) * self.speed_rpm / 60.0
 
 
+def shaft_order(ratios: dict) -> list:
+    """Shaft names with the drive shaft (speed ratio ±1) first, the others in the order of ``ratios``: the
+    order of the labels ``f1``, ``f2``, … of the results files and of the harmonic sweep."""
+    return sorted(ratios, key=lambda k: (abs(float(ratios[k])) != 1.0, list(ratios).index(k)))
+
+
 def operating_point(meta: dict) -> dict:
     """The operating point of a results ``metadata`` dict, as :func:`gearbox_mbs.post.field_data.results_hints`
     gives it: ``mesh_frequency_hz`` [Hz], ``speed_rpm`` [1/min] of the drive shaft, ``shaft_frequencies_hz``
@@ -74,7 +80,7 @@ def operating_point(meta: dict) -> dict:
         out["speed_rpm"] = info.speed_rpm
         ratios = info.shaft_speed_ratios
         if ratios:
-            names = sorted(ratios, key=lambda k: (abs(ratios[k]) != 1.0, list(ratios).index(k)))
+            names = shaft_order(ratios)
             out["shaft_frequencies_hz"] = {f"f{i + 1}": info.shaft_frequency_hz(n) for i, n in enumerate(names)}
             out["shaft_names"] = {f"f{i + 1}": n for i, n in enumerate(names)}
     if info.steady_start_s is not None:
