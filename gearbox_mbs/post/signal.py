@@ -1579,6 +1579,14 @@ def _ridge(score: np.ndarray, lo: int, max_jump: int) -> np.ndarray:
     return path + lo
 
 
+# Kernel width of the ridge's local quadratic regression in units of 1/(2πσ) (σ the demodulation's low-pass):
+# what the ridge keeps above σ the demodulation cannot correct; the regression passes 41 % of a ripple at 2σ with
+# a kernel of 1/(2πσ), 6 % with 1.5/(2πσ) (its transfer: 0.91/0.69 at σ, 0.06/0.0004 at 3σ). Measured
+# (validation/field_data.md): a linear run-up's speed error at its ends 0.012 % → 0.0017 %; the cost is a larger
+# bias of fast-curving profiles (a ±10 % speed swing every 4 s: 0.27 % → 0.44 % at the ends).
+RIDGE_KERNEL_FACTOR = 1.5
+
+
 def _lowpass(z: np.ndarray, fs: float, sigma_hz: float) -> np.ndarray:
     """Gaussian low-pass (transfer exp(−f²/2σ²)) of a slowly turning phasor ``z`` (complex), its ends continued
     over 5 kernel widths by point reflection of the phase (ψ(−t) = 2ψ(0) − ψ(t), the magnitude mirrored), so
@@ -1697,10 +1705,10 @@ def estimate_speed_profile(x, fs_hz: float, order: float, speed_range_hz: tuple[
     tc = wf.time_s
     sigma = 0.2 * sep * lo                  # [Hz] low-pass of the demodulation
     # the ridge smoothed to the band the demodulation corrects (local quadratic regression with a Gaussian kernel
-    # of 1/(2πσ): no bias at the ends for a steady ramp or a constant acceleration of the speed), interpolated;
-    # beyond the first/last slice centre the local quadratic of the end slice runs on
+    # of RIDGE_KERNEL_FACTOR/(2πσ): no bias at the ends for a steady ramp or a constant acceleration of the speed),
+    # interpolated; beyond the first/last slice centre the local quadratic of the end slice runs on
     if tc.size > 3:
-        tau = 1.0 / (2 * np.pi * sigma)
+        tau = RIDGE_KERNEL_FACTOR / (2 * np.pi * sigma)
         coef = np.empty((tc.size, 3))
         for j in range(tc.size):
             u = tc - tc[j]

@@ -55,7 +55,7 @@ def test_speed_profile_of_a_run_up_without_tacho_from_its_mesh_line():
     # run-up 8 → 12 Hz in 6 s (linear: the reference speed f(t) = 8 + 2t/3 Hz is analytic, independent), with the
     # mesh order 25, 2×mesh, sidebands 24/26, the shaft order, a line of another shaft at order 25·25/32 and noise
     # σ = 0.02: the 25th-order ridge of the short-time spectra, then phase demodulation, gives the speed at every
-    # sample within 0.05 % (the acceptance band; the method reaches ≈ 2e-5 here, the ends included), and the
+    # sample within the 0.005 % (the method reaches 1.7e-5 here, the record's ends included), and the
     # order spectrum resampled on it reads every order within 0.5 % (noise floor on the 0.1 line ≈ 0.15 %)
     t, f, th = run_up()
     lines = {Z: 1.0, 2 * Z: 0.3, Z - 1: 0.1, Z + 1: 0.08, 1: 0.2, Z * 25 / 32: 0.1}
@@ -63,7 +63,7 @@ def test_speed_profile_of_a_run_up_without_tacho_from_its_mesh_line():
         + np.random.default_rng(2).normal(0.0, 0.02, t.size)
     sp = sig.estimate_speed_profile(x, FS, Z, (7.0, 13.0), separation_orders=25 / 32)
     assert not sp.notes and sp.line_snr_db > 30
-    assert np.max(np.abs(sp.speed_hz / f - 1)) < 5e-4
+    assert np.max(np.abs(sp.speed_hz / f - 1)) < 5e-5
     assert np.max(np.abs(sp.ridge_speed_hz / np.interp(sp.ridge_time_s, t, f) - 1)) < 1e-3     # first stage
     _, xa, spr = sig.angular_resample(x, FS, sp.speed_hz)
     spec = sig.order_spectrum(xa, spr)
