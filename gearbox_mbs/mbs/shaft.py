@@ -117,11 +117,29 @@ class ShaftDamping:
         self.beta = float(beta)
         self.D = shaft_matrices(np.asarray(z, float), list(sections), self.beta)[2].tocsr()
         self.p_ref = np.asarray(P_REF_Z if p_ref is None else p_ref, float)
-        # the pattern of A = diag(I₃, G) per node (6n × 7n): 3 + 12 entries per node, G row-major
-        i = np.arange(n)[:, None]
-        rows = np.concatenate([6 * i + np.arange(3), 6 * i + 3 + np.repeat(np.arange(3), 4)[None, :]], 1)
-        cols = np.concatenate([7 * i + np.arange(3), 7 * i + 3 + np.tile(np.arange(4), 3)[None, :]], 1)
-        self._a_rows, self._a_cols = rows.ravel(), cols.ravel()
+        # D as its nonzero 6 × 6 node blocks (i, j), and the fixed CSR pattern of the 7 × 7 blocks Aᵢᵀ Dᵢⱼ Aⱼ of
+        # the Jacobian: the Jacobian fills the data array only
+        coo = self.D.tocoo()
+        code, block = np.unique((coo.row // 6) * n + coo.col // 6, return_inverse=True)
+        self._bi, self._bj = code // n, code % n
+        self._d_blocks = np.zeros((code.size, 6, 6))                          # (blocks, 6, 6)
+        self._d_blocks[block, coo.row % 6, coo.col % 6] = coo.data
+        # entries that vanish for every orientation (D's zero sub-blocks) are left out: evaluated at random
+        # Euler parameters, a structural zero is an exact 0.0
+        p = np.random.default_rng(0).normal(size=(n, 4))
+        kept = np.flatnonzero(self._blocks(p / np.linalg.norm(p, axis=1, keepdims=True)).ravel())
+        k, a, b = np.unravel_index(kept, (self._bi.size, 7, 7))
+        pattern = sps.csr_matrix((np.arange(1, kept.size + 1, dtype=float), (7 * self._bi[k] + a, 7 * self._bj[k] + b)),
+                                 shape=(7 * n, 7 * n))
+        self._j_indptr, self._j_indices = pattern.indptr, pattern.indices
+        self._j_entries = kept[pattern.data.astype(np.int64) - 1]    # CSR position → flat block entry
+
+    def _blocks(self, p) -> np.ndarray:
+        """(blocks, 7, 7) Aᵢᵀ Dᵢⱼ Aⱼ of the Euler parameters ``p`` (n, 4) of the nodes, A = diag(I₃, G)."""
+        A = np.zeros((self.n, 6, 7))
+        A[:, :3, :3] = np.eye(3)
+        A[:, 3:, 3:] = _ep_g(p)
+        return np.matmul(np.matmul(A[self._bi].transpose(0, 2, 1), self._d_blocks), A[self._bj])
 
     def _ep(self, q):
         return (self.p_ref[None, :] + np.asarray(q, float).reshape(self.n, 7)[:, 3:]).T
@@ -140,7 +158,5 @@ class ShaftDamping:
     def jacobian(self, t, q, q_t, f_q=1.0, f_qt=0.0):
         """f_qt ∂(−Q)/∂q̇ = f_qt Aᵀ D A (A = diag(I₃, G) per node), sparse; the dependence of G on q is left
         out (a modified-Newton Jacobian; the force itself is exact)."""
-        G = _ep_g(self._ep(q).T)
-        data = np.concatenate([np.ones((self.n, 3)), G.reshape(self.n, 12)], 1).ravel()
-        A = sps.csr_matrix((data, (self._a_rows, self._a_cols)), shape=(6 * self.n, 7 * self.n))
-        return (f_qt * (A.T @ (self.D @ A))).tocsr()
+        data = f_qt * self._blocks(self._ep(q).T).ravel()[self._j_entries]
+        return sps.csr_matrix((data, self._j_indices.copy(), self._j_indptr.copy()), shape=(7 * self.n, 7 * self.n))
