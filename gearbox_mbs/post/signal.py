@@ -1582,8 +1582,8 @@ def _ridge(score: np.ndarray, lo: int, max_jump: int) -> np.ndarray:
 # Kernel width of the ridge's local quadratic regression in units of 1/(2πσ) (σ the demodulation's low-pass):
 # what the ridge keeps above σ the demodulation cannot correct; the regression passes 41 % of a ripple at 2σ with
 # a kernel of 1/(2πσ), 6 % with 1.5/(2πσ) (its transfer: 0.91/0.69 at σ, 0.06/0.0004 at 3σ). Measured
-# (validation/field_data.md): a linear run-up's speed error at its ends 0.012 % → 0.0017 %; the cost is a larger
-# bias of fast-curving profiles (a ±10 % speed swing every 4 s: 0.27 % → 0.44 % at the ends).
+# (validation/field_data.md): a linear run-up's speed error at its ends 0.012 % → 0.0017 %; the cost, a larger
+# bias of fast-curving profiles next to the ends, is taken out by the end windows' direct fit (step 3).
 RIDGE_KERNEL_FACTOR = 1.5
 
 
@@ -1603,6 +1603,68 @@ def _lowpass(z: np.ndarray, fs: float, sigma_hz: float) -> np.ndarray:
     return filtered(np.conj(z[m:0:-1]) * u0 ** 2, np.conj(z[-2:-m - 2:-1]) * u1 ** 2)
 
 
+END_WINDOW_KERNELS = 4.0     # end windows of the speed profile's last stage [1/(2πσ)]
+END_PHASE_DEGREE = 7         # polynomial degree of the angle correction in an end window [-]
+
+
+def _orders_present(x, fs: float, theta: np.ndarray, wanted: Sequence[float], resolution: float,
+                    max_lines: int = 30) -> np.ndarray:
+    """The orders ``wanted`` and every other line of the order spectrum of ``x`` resampled on the angle ``theta``
+    [rev] that stands above its local noise (:func:`significant_peaks`, at most ``max_lines``), merged where two
+    are closer than ``resolution`` [orders] (the stronger kept; ``wanted`` always)."""
+    speed = np.maximum(np.gradient(theta, 1.0 / fs), 1e-9)
+    _, xa, spr = angular_resample(x, fs, speed)
+    spec = order_spectrum(xa, spr)
+    found = significant_peaks(spec, n_peaks=max_lines, fmin_hz=resolution, fmax_hz=0.45 * spr)
+    out = list(wanted)
+    for pk in sorted(found, key=lambda q: -q.amplitude):
+        if all(abs(pk.frequency_hz - v) >= resolution for v in out):
+            out.append(pk.frequency_hz)
+    return np.array(out)
+
+
+def _refine_ends(x, fs: float, theta: np.ndarray, speed: np.ndarray, orders: np.ndarray, n_window: int,
+                 degree: int = END_PHASE_DEGREE, steps: int = 6) -> tuple[np.ndarray, float]:
+    """The speed [Hz] within ``n_window`` samples of each end of the record corrected by a direct fit of the
+    signal there: x ≈ Σ_k a_k cos 2π o_k (θ + δ) + b_k sin 2π o_k (θ + δ) over the ``orders`` o_k (constant
+    amplitudes within the window) with the angle correction δ(u) = Σ_{j=1..degree} p_j u^j [rev] (u = 0 at the
+    record's end, 1 at the window's inner end), by Gauss–Newton (the amplitudes eliminated at every step); the
+    speed gains dδ/dt, blended out over the window's inner half (cosine taper), where the demodulation holds.
+    Returns the speed and the largest correction relative to the speed [-]."""
+    speed = speed.copy()
+    n = x.size
+    largest = 0.0
+    for side in (0, 1):
+        idx = np.arange(n_window) if side == 0 else np.arange(n - 1, n - 1 - n_window, -1)
+        u = np.arange(n_window) / (n_window - 1)
+        U = u[:, None] ** np.arange(1, degree + 1)[None, :]
+        y, th = x[idx], theta[idx]
+        p = np.zeros(degree)
+        for _ in range(steps):
+            ph = 2 * np.pi * orders[None, :] * (th + U @ p)[:, None]
+            C, S = np.cos(ph), np.sin(ph)
+            A = np.concatenate([C, S], axis=1)
+            ab = np.linalg.lstsq(A, y, rcond=None)[0]
+            a, b = ab[:orders.size], ab[orders.size:]
+            dy = (2 * np.pi * orders[None, :] * (b[None, :] * C - a[None, :] * S)).sum(axis=1)   # ∂x/∂δ
+            J = np.concatenate([A, dy[:, None] * U], axis=1)
+            step = np.linalg.lstsq(J, y - A @ ab, rcond=None)[0]
+            p = p + step[2 * orders.size:]
+        # dδ/dt [Hz] and its variance from the fit's covariance (residual variance × (JᵀJ)⁻¹ of the last step)
+        dU = np.arange(1, degree + 1)[None, :] * u[:, None] ** np.arange(degree)[None, :] \
+            * (fs / (n_window - 1)) * (1.0 if side == 0 else -1.0)
+        corr = dU @ p
+        resid = y - J @ np.linalg.lstsq(J, y, rcond=None)[0]
+        cov = np.linalg.pinv(J.T @ J)[2 * orders.size:, 2 * orders.size:] * (resid @ resid) / max(y.size - J.shape[1], 1)
+        var = np.einsum("ij,jk,ik->i", dU, cov, dU)
+        # applied where it stands out of its own scatter (Wiener weight c²/(c² + var)), blended out over the
+        # window's inner half
+        blend = np.where(u <= 0.5, 1.0, 0.5 * (1.0 + np.cos(2 * np.pi * (u - 0.5))))
+        speed[idx] += blend * corr * corr ** 2 / np.maximum(corr ** 2 + var, 1e-300)
+        largest = max(largest, float(np.max(np.abs(corr) / np.abs(speed[idx]))))
+    return speed, largest
+
+
 def estimate_speed_profile(x, fs_hz: float, order: float, speed_range_hz: tuple[float, float], *,
                            segment_s: float | None = None, separation_orders: float = 0.5, iterations: int = 3,
                            harmonics: int = 3, t0_s: float = 0.0) -> SpeedProfile:
@@ -1619,10 +1681,13 @@ def estimate_speed_profile(x, fs_hz: float, order: float, speed_range_hz: tuple[
        the angle error × 2π·order; θ is corrected and the step repeated ``iterations`` times — from the second
        step on with the line's harmonics h ≤ ``harmonics`` as well, each angle error weighted by (h |z_h|)²
        sample by sample (a harmonic that a resonance swallows drops out; a stronger 2×GMF sharpens the
-       estimate). The speed is dθ/dt.
-
-    Within ≈ 1/(2πσ) of the record's ends the profile rests on the extrapolated end slices: a steady ramp is
-    exact there too, a curved profile less so (validation/field_data.md).
+       estimate). The speed is dθ/dt;
+    3. the record's ends, where the low-pass of step 2 sees one side only: within 4/(2πσ) of each end the signal
+       is fitted directly — every line of the order spectrum standing above its noise, with constant amplitudes,
+       and an angle correction polynomial in time (degree 7) by Gauss–Newton — and the speed takes the
+       correction's derivative where it stands out of its own scatter (Wiener weight), blended out towards the
+       window's inner end (validation/field_data.md: a ±10 % speed swing 0.44 → 0.014 % at the ends); skipped
+       when the record is shorter than three windows, and with a notice when the fit does not settle.
 
     Parameters
     ----------
@@ -1745,6 +1810,19 @@ def estimate_speed_profile(x, fs_hz: float, order: float, speed_range_hz: tuple[
         theta = theta + step
         corr = float(np.max(np.abs(step - step.mean())))
     speed = np.gradient(theta, 1.0 / fs)
+    # 3. the record's ends, where the demodulation's low-pass sees one side only: a direct fit of the signal
+    # there with a polynomial angle correction and every line that stands above the noise in the model
+    n_end = int(END_WINDOW_KERNELS * fs / (2 * np.pi * sigma))
+    if n_end >= 64 and 3 * n_end <= x.size:
+        lines = _orders_present(x, fs, theta, [h * o for h in range(1, n_h + 1)],
+                                resolution=1.5 * fs / (n_end * lo))
+        refined, largest = _refine_ends(x, fs, theta, speed, lines, n_end)
+        if np.all(np.isfinite(refined)) and largest < 0.05:
+            speed = refined
+            theta = np.concatenate([[0.0], np.cumsum(0.5 * (speed[1:] + speed[:-1]) / fs)])
+        else:
+            notes.append(f"the fit of the record's ends did not settle (correction {100 * largest:.3g} % of the "
+                         "speed): their first and last ≈ 1/(2πσ) rest on the demodulation alone")
     outside = float(np.mean((speed < lo * (1 - 1e-3)) | (speed > hi * (1 + 1e-3))))
     if outside > 0.01:
         notes.append(f"the estimated speed leaves the range {lo:g} … {hi:g} Hz in {100 * outside:.3g} % of the record: "

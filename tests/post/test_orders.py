@@ -81,8 +81,8 @@ def test_speed_profile_of_an_accelerating_run_up_does_not_lock_on_the_stronger_2
     # the speed rises 5 → 7.5 Hz as f(t) = 5 + 2.5 (t/8)² (analytic, independent) but the band given is wide,
     # 4–16 Hz: order 25 × that band holds 2×GMF all the time, and 2×GMF (1.0) is stronger than 1×GMF (0.5) —
     # a ridge of the line alone reads twice the speed (harmonics=1: 100 % off). Scored with its harmonics the
-    # ridge stays on order 25: away from the record's ends (5 % each side, the extrapolated edge zone of
-    # ≈ 1/(2πσ)) the speed is within 0.05 %, at the ends within 0.5 %, and the orders within 0.5 %
+    # ridge stays on order 25: the speed is within 0.05 % at every sample (0.010 % measured; 0.066 % at the ends
+    # without the end windows' direct fit), and the orders within 0.5 %
     fs = 10000.0
     t = np.arange(int(fs * 8.0)) / fs
     f = 5.0 + 2.5 * (t / 8.0) ** 2
@@ -90,15 +90,31 @@ def test_speed_profile_of_an_accelerating_run_up_does_not_lock_on_the_stronger_2
     x = 0.5 * np.cos(2 * np.pi * Z * th) + 1.0 * np.cos(2 * np.pi * 2 * Z * th) + 0.1 * np.cos(2 * np.pi * (Z + 1) * th) \
         + np.random.default_rng(0).normal(0.0, 0.05, t.size)
     sp = sig.estimate_speed_profile(x, fs, Z, (4.0, 16.0))
-    inner = (t > 0.4) & (t < 7.6)
-    assert np.max(np.abs(sp.speed_hz[inner] / f[inner] - 1)) < 5e-4
-    assert np.max(np.abs(sp.speed_hz / f - 1)) < 5e-3
+    assert np.max(np.abs(sp.speed_hz / f - 1)) < 5e-4
     _, xa, spr = sig.angular_resample(x, fs, sp.speed_hz)
     spec = sig.order_spectrum(xa, spr)
     for order, a in ((Z, 0.5), (2 * Z, 1.0), (Z + 1, 0.1)):
         assert spec.amplitude_at(order, search_bins=0).amplitude == pytest.approx(a, rel=5e-3)
     one_line = sig.estimate_speed_profile(x, fs, Z, (4.0, 16.0), harmonics=1)
     assert np.median(one_line.speed_hz / f) == pytest.approx(2.0, rel=1e-3)       # what the harmonics prevent
+
+
+def test_speed_profile_of_a_fluctuating_speed_holds_at_the_record_ends():
+    # the speed swings ±10 % every 4 s, f(t) = 10 + sin(2π·0.25 t) Hz (analytic, independent): where the record
+    # starts and ends the demodulation's low-pass sees one side only (0.44 % off there); the direct fit of the end
+    # windows (a polynomial angle correction with every line above the noise in the model) brings every sample
+    # within 0.05 % (0.014 % measured), the inner 90 % within 0.02 %
+    fs = 20000.0
+    t = np.arange(int(fs * 8.0)) / fs
+    f = 10.0 + np.sin(2 * np.pi * 0.25 * t)
+    th = 10.0 * t + (1 - np.cos(2 * np.pi * 0.25 * t)) / (2 * np.pi * 0.25)
+    x = 0.5 * np.cos(2 * np.pi * Z * th) + 1.0 * np.cos(2 * np.pi * 2 * Z * th) + 0.1 * np.cos(2 * np.pi * (Z + 1) * th) \
+        + np.random.default_rng(0).normal(0, 0.05, t.size)
+    sp = sig.estimate_speed_profile(x, fs, Z, (8.5, 11.5))
+    err = np.abs(sp.speed_hz / f - 1)
+    inner = (t > 0.4) & (t < 7.6)
+    assert err.max() < 5e-4 and err[inner].max() < 2e-4
+    assert np.max(np.abs(sp.angle_rev - th)) < 1e-2 / Z    # the angle within 1 % of a tooth (1.0e-4 rev measured)
 
 
 def test_speed_profile_survives_a_resonance_that_swallows_the_tracked_line():
