@@ -1624,21 +1624,27 @@ def _orders_present(x, fs: float, theta: np.ndarray, wanted: Sequence[float], re
 
 
 def _refine_ends(x, fs: float, theta: np.ndarray, speed: np.ndarray, orders: np.ndarray, n_window: int,
-                 degree: int = END_PHASE_DEGREE, steps: int = 6) -> tuple[np.ndarray, float]:
+                 degree: int = END_PHASE_DEGREE, steps: int = 6, max_rows: int = 40000) -> tuple[np.ndarray, float]:
     """The speed [Hz] within ``n_window`` samples of each end of the record corrected by a direct fit of the
     signal there: x ≈ Σ_k a_k cos 2π o_k (θ + δ) + b_k sin 2π o_k (θ + δ) over the ``orders`` o_k (constant
     amplitudes within the window) with the angle correction δ(u) = Σ_{j=1..degree} p_j u^j [rev] (u = 0 at the
-    record's end, 1 at the window's inner end), by Gauss–Newton (the amplitudes eliminated at every step); the
-    speed gains dδ/dt, blended out over the window's inner half (cosine taper), where the demodulation holds.
+    record's end, 1 at the window's inner end), by Gauss–Newton (the amplitudes eliminated at every step). The
+    speed gains dδ/dt weighted by c²/(c² + var) (var from the fit's covariance: applied where it stands out of
+    its own scatter), blended out over the window's inner half (cosine taper), where the demodulation holds.
+    At most ``max_rows`` samples enter the fit (every k-th, the highest order kept below their Nyquist).
     Returns the speed and the largest correction relative to the speed [-]."""
     speed = speed.copy()
     n = x.size
     largest = 0.0
+    u = np.arange(n_window) / (n_window - 1)
+    f_top = float(np.max(orders)) * float(np.max(np.abs(speed)))              # highest line [Hz]
+    stride = max(1, min(int(np.ceil(n_window / max_rows)), int(fs / (2.5 * max(f_top, 1e-9)))))
+    rows = np.arange(0, n_window, stride)
+    U = u[rows, None] ** np.arange(1, degree + 1)[None, :]
+    n_lin = 2 * orders.size
     for side in (0, 1):
         idx = np.arange(n_window) if side == 0 else np.arange(n - 1, n - 1 - n_window, -1)
-        u = np.arange(n_window) / (n_window - 1)
-        U = u[:, None] ** np.arange(1, degree + 1)[None, :]
-        y, th = x[idx], theta[idx]
+        y, th = x[idx[rows]], theta[idx[rows]]
         p = np.zeros(degree)
         for _ in range(steps):
             ph = 2 * np.pi * orders[None, :] * (th + U @ p)[:, None]
@@ -1649,16 +1655,14 @@ def _refine_ends(x, fs: float, theta: np.ndarray, speed: np.ndarray, orders: np.
             dy = (2 * np.pi * orders[None, :] * (b[None, :] * C - a[None, :] * S)).sum(axis=1)   # ∂x/∂δ
             J = np.concatenate([A, dy[:, None] * U], axis=1)
             step = np.linalg.lstsq(J, y - A @ ab, rcond=None)[0]
-            p = p + step[2 * orders.size:]
-        # dδ/dt [Hz] and its variance from the fit's covariance (residual variance × (JᵀJ)⁻¹ of the last step)
+            p = p + step[n_lin:]
+        resid = (y - A @ ab) - J @ step
+        cov = np.linalg.pinv(J.T @ J)[n_lin:, n_lin:] * (resid @ resid) / max(y.size - J.shape[1], 1)
+        # dδ/dt [Hz] at every sample of the window and its variance
         dU = np.arange(1, degree + 1)[None, :] * u[:, None] ** np.arange(degree)[None, :] \
             * (fs / (n_window - 1)) * (1.0 if side == 0 else -1.0)
         corr = dU @ p
-        resid = y - J @ np.linalg.lstsq(J, y, rcond=None)[0]
-        cov = np.linalg.pinv(J.T @ J)[2 * orders.size:, 2 * orders.size:] * (resid @ resid) / max(y.size - J.shape[1], 1)
         var = np.einsum("ij,jk,ik->i", dU, cov, dU)
-        # applied where it stands out of its own scatter (Wiener weight c²/(c² + var)), blended out over the
-        # window's inner half
         blend = np.where(u <= 0.5, 1.0, 0.5 * (1.0 + np.cos(2 * np.pi * (u - 0.5))))
         speed[idx] += blend * corr * corr ** 2 / np.maximum(corr ** 2 + var, 1e-300)
         largest = max(largest, float(np.max(np.abs(corr) / np.abs(speed[idx]))))
