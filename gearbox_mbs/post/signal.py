@@ -1605,6 +1605,7 @@ def _lowpass(z: np.ndarray, fs: float, sigma_hz: float) -> np.ndarray:
 
 END_WINDOW_KERNELS = 4.0     # end windows of the speed profile's last stage [1/(2πσ)]
 END_PHASE_DEGREE = 7         # polynomial degree of the angle correction in an end window [-]
+END_SIGNIFICANCE = 3.0       # an end window's speed correction is applied beyond this many standard deviations [-]
 
 
 def _orders_present(x, fs: float, theta: np.ndarray, wanted: Sequence[float], resolution: float,
@@ -1629,8 +1630,8 @@ def _refine_ends(x, fs: float, theta: np.ndarray, speed: np.ndarray, orders: np.
     signal there: x ≈ Σ_k a_k cos 2π o_k (θ + δ) + b_k sin 2π o_k (θ + δ) over the ``orders`` o_k (constant
     amplitudes within the window) with the angle correction δ(u) = Σ_{j=1..degree} p_j u^j [rev] (u = 0 at the
     record's end, 1 at the window's inner end), by Gauss–Newton (the amplitudes eliminated at every step). The
-    speed gains dδ/dt weighted by c²/(c² + var) (var from the fit's covariance: applied where it stands out of
-    its own scatter), blended out over the window's inner half (cosine taper), where the demodulation holds.
+    speed gains dδ/dt = c shrunk by max(0, 1 − k² var / c²) (var from the fit's covariance, k =
+    ``END_SIGNIFICANCE``), blended out over the window's inner half (cosine taper), where the demodulation holds.
     At most ``max_rows`` samples enter the fit (every k-th, the highest order kept below their Nyquist).
     Returns the speed and the largest correction relative to the speed [-]."""
     speed = speed.copy()
@@ -1664,7 +1665,11 @@ def _refine_ends(x, fs: float, theta: np.ndarray, speed: np.ndarray, orders: np.
         corr = dU @ p
         var = np.einsum("ij,jk,ik->i", dU, cov, dU)
         blend = np.where(u <= 0.5, 1.0, 0.5 * (1.0 + np.cos(2 * np.pi * (u - 0.5))))
-        speed[idx] += blend * corr * corr ** 2 / np.maximum(corr ** 2 + var, 1e-300)
+        # applied where it stands out of its own scatter: none within END_SIGNIFICANCE standard deviations of
+        # zero, shrunk by 1 − (k σ / c)² beyond (positive-part shrinkage; a near-constant speed in a noisy record
+        # keeps the demodulation's ends)
+        keep = np.maximum(0.0, 1.0 - END_SIGNIFICANCE ** 2 * var / np.maximum(corr ** 2, 1e-300))
+        speed[idx] += blend * corr * keep
         largest = max(largest, float(np.max(np.abs(corr) / np.abs(speed[idx]))))
     return speed, largest
 
@@ -1689,8 +1694,9 @@ def estimate_speed_profile(x, fs_hz: float, order: float, speed_range_hz: tuple[
     3. the record's ends, where the low-pass of step 2 sees one side only: within 4/(2πσ) of each end the signal
        is fitted directly — every line of the order spectrum standing above its noise, with constant amplitudes,
        and an angle correction polynomial in time (degree 7) by Gauss–Newton — and the speed takes the
-       correction's derivative where it stands out of its own scatter (Wiener weight), blended out towards the
-       window's inner end (validation/field_data.md: a ±10 % speed swing 0.44 → 0.014 % at the ends); skipped
+       correction's derivative where it stands out of its own scatter (beyond 3 standard deviations, shrunk by
+       1 − (3σ/c)²), blended out towards the
+       window's inner end (validation/field_data.md: a ±10 % speed swing 0.44 → 0.013 % at the ends); skipped
        when the record is shorter than three windows, and with a notice when the fit does not settle.
 
     Parameters

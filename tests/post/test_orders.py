@@ -81,7 +81,7 @@ def test_speed_profile_of_an_accelerating_run_up_does_not_lock_on_the_stronger_2
     # the speed rises 5 → 7.5 Hz as f(t) = 5 + 2.5 (t/8)² (analytic, independent) but the band given is wide,
     # 4–16 Hz: order 25 × that band holds 2×GMF all the time, and 2×GMF (1.0) is stronger than 1×GMF (0.5) —
     # a ridge of the line alone reads twice the speed (harmonics=1: 100 % off). Scored with its harmonics the
-    # ridge stays on order 25: the speed is within 0.05 % at every sample (0.010 % measured; 0.066 % at the ends
+    # ridge stays on order 25: the speed is within 0.05 % at every sample (0.016 % measured; 0.066 % at the ends
     # without the end windows' direct fit), and the orders within 0.5 %
     fs = 10000.0
     t = np.arange(int(fs * 8.0)) / fs
@@ -103,7 +103,7 @@ def test_speed_profile_of_a_fluctuating_speed_holds_at_the_record_ends():
     # the speed swings ±10 % every 4 s, f(t) = 10 + sin(2π·0.25 t) Hz (analytic, independent): where the record
     # starts and ends the demodulation's low-pass sees one side only (0.44 % off there); the direct fit of the end
     # windows (a polynomial angle correction with every line above the noise in the model) brings every sample
-    # within 0.05 % (0.014 % measured), the inner 90 % within 0.02 %
+    # within 0.05 % (0.013 % measured), the inner 90 % within 0.02 %
     fs = 20000.0
     t = np.arange(int(fs * 8.0)) / fs
     f = 10.0 + np.sin(2 * np.pi * 0.25 * t)
@@ -115,6 +115,21 @@ def test_speed_profile_of_a_fluctuating_speed_holds_at_the_record_ends():
     inner = (t > 0.4) & (t < 7.6)
     assert err.max() < 5e-4 and err[inner].max() < 2e-4
     assert np.max(np.abs(sp.angle_rev - th)) < 1e-2 / Z    # the angle within 1 % of a tooth (1.0e-4 rev measured)
+
+
+def test_speed_profile_of_a_noisy_near_constant_speed_keeps_the_ends_of_the_demodulation():
+    # a measured record's case: 25 Hz ± 0.2 % (f(t) analytic, independent), lines 1 / 0.3 / 0.1 in noise σ 0.1.
+    # Here the end windows' polynomial slope scatters more (0.027 % if applied as fitted) than the demodulation
+    # errs: a correction within 3 standard deviations of zero is not applied, so every sample stays within the
+    # issue's 0.005 % (0.0024 % measured, the same as without the end windows)
+    fs = 20000.0
+    t = np.arange(int(fs * 8.0)) / fs
+    f = 25.0 * (1 + 0.002 * np.sin(2 * np.pi * 0.1 * t))
+    th = 25.0 * t + 25.0 * 0.002 * (1 - np.cos(2 * np.pi * 0.1 * t)) / (2 * np.pi * 0.1)
+    x = np.cos(2 * np.pi * 30 * th) + 0.3 * np.cos(2 * np.pi * 60 * th) + 0.1 * np.cos(2 * np.pi * 31 * th) \
+        + np.random.default_rng(0).normal(0, 0.1, t.size)
+    sp = sig.estimate_speed_profile(x, fs, 30, (24.5, 25.5))
+    assert np.max(np.abs(sp.speed_hz / f - 1)) < 5e-5
 
 
 def test_speed_profile_survives_a_resonance_that_swallows_the_tracked_line():
