@@ -233,6 +233,7 @@ def analyse(path, *, channel=None, fs_hz=None, teeth=None, speed_rpm=None, mate_
                                     speed_range_rpm=speed_range_rpm, track_order=track_order,
                                     running_range_rpm=running_range)
         notices += out_orders.pop("notices")
+    order_spec = out_orders.pop("_spectrum") if orders else None
     welch_spec = None
     if welch_segment_s is not None:
         out_welch, welch_spec = welch_block(x, s.fs_hz, welch_segment_s, welch_overlap, window, gmf, shafts,
@@ -259,7 +260,7 @@ def analyse(path, *, channel=None, fs_hz=None, teeth=None, speed_rpm=None, mate_
         out["welch"] = out_welch
     if envelope_gmf is not None or envelope_band_hz is not None:
         out["envelope"] = out_env
-    return s, spec, peaks, out, welch_spec, envelope
+    return s, spec, peaks, out, welch_spec, envelope, order_spec
 
 
 def joint_speed(outs) -> dict | None:
@@ -452,7 +453,7 @@ def order_analysis(path, s, x, fs_arg, gmf, shafts, *, speed_channel=None, tacho
         rows.append(r)
     tsa, n_rev = sig.time_synchronous_average(xa, spr)
     ci = sig.condition_indicators(tsa, teeth)
-    return {"speed_profile": source, **extra, "samples_per_rev": spr, "n_revolutions": n_rev, "teeth": teeth,
+    return {"_spectrum": sig.order_spectrum(xa, spr), "speed_profile": source, **extra, "samples_per_rev": spr, "n_revolutions": n_rev, "teeth": teeth,
             "lines": rows, "tsa_rms": float(np.sqrt(np.mean((tsa - tsa.mean()) ** 2))), "fm0": ci.fm0,
             "fm4": ci.fm4, "na4": ci.na4, "m6a": ci.m6a, "m8a": ci.m8a, "ser": ci.ser, "notices": notices + list(fit.notes)}
 
@@ -568,17 +569,19 @@ def run(args) -> int:
 
 
 def _write_plot(args, results) -> None:
-    """The spectrum figure: one panel per channel, the Welch average (--welch) drawn over the spectrum; with
-    --envelope-gmf/--envelope-band a second panel per channel: the envelope spectrum, its lines labelled."""
+    """The spectrum figure: one row per channel — the spectrum, the Welch average (--welch) drawn over it; with
+    --envelope-gmf/--envelope-band the envelope spectrum beside it; with --orders the order spectrum (the record
+    resampled to the pinion shaft's angle), every gear line above the noise marked and labelled."""
     from gearbox_mbs.io import save_figure_atomic
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     from gearbox_mbs.post import signal as sig
-    n_cols = 2 if results[0][5] is not None else 1
-    fig, axes = plt.subplots(len(results), n_cols, figsize=(10 + 6 * (n_cols - 1), 4.8 * len(results)), squeeze=False,
-                             gridspec_kw={"width_ratios": [10, 6][:n_cols]})
-    for ax, (s, spec, peaks, out, welch_spec, envelope) in zip(axes[:, 0], results):
+    has_env, has_orders = results[0][5] is not None, results[0][6] is not None
+    ratios = [10] + [6] * has_env + [8] * has_orders
+    fig, axes = plt.subplots(len(results), len(ratios), figsize=(sum(ratios), 4.8 * len(results)), squeeze=False,
+                             gridspec_kw={"width_ratios": ratios})
+    for ax, (s, spec, peaks, out, welch_spec, envelope, order_spec) in zip(axes[:, 0], results):
         marks = [(r["frequency_hz"], r["label"]) for r in out["lines"] if not r["below_floor"]]
         sig.spectrum_figure(spec, peaks, unit=s.unit, title=f"{s.name} ({args.file})", fmax_hz=args.fmax,
                             db=not args.linear, lines=marks, ax=ax, label="spectrum" if welch_spec is not None else None)
@@ -597,6 +600,15 @@ def _write_plot(args, results) -> None:
             ax_e = axes[list(axes[:, 0]).index(ax), 1]
             sig.spectrum_figure(env_spec, env_peaks, unit=s.unit, title=f"{s.name}: envelope spectrum of {band}",
                                 fmax_hz=0.5 * e["bandwidth_hz"], db=not args.linear, lines=marks, ax=ax_e)
+        if order_spec is not None:
+            o = out["orders"]
+            ax_o = axes[list(axes[:, 0]).index(ax), -1]
+            marks = [(r["order"], r["label"]) for r in o["lines"] if not r["below_floor"]]
+            top = max([m[0] for m in marks], default=2.0 * o["teeth"])
+            sig.spectrum_figure(order_spec, (), unit=s.unit, title=f"{s.name}: order spectrum ({o['speed_profile']})",
+                                fmax_hz=min(order_spec.frequency_hz[-1], 1.1 * top), db=not args.linear, lines=marks,
+                                ax=ax_o)
+            ax_o.set_xlabel("order [per revolution of the pinion shaft]")
     fig.tight_layout()
     save_figure_atomic(fig, args.plot)
     plt.close(fig)
@@ -629,8 +641,9 @@ def _print_text(args, s, spec, peaks, out) -> None:
     if out["lines"]:
         shown = [r for r in out["lines"] if not r["below_floor"]]
         print(f"gear lines (least-squares fit; {len(out['lines']) - len(shown)} more within "
-              f"{sig.FLOOR_MARGIN_DB:g} dB of the noise floor not shown):")
-        print(f"{'label':>16} {'frequency [Hz]':>15} {'amplitude' + unit:>18} {'SNR [dB]':>9}")
+              f"{sig.FLOOR_MARGIN_DB:g} dB of the noise floor not shown)" + (":" if shown else ""))
+        if shown:
+            print(f"{'label':>16} {'frequency [Hz]':>15} {'amplitude' + unit:>18} {'SNR [dB]':>9}")
         for r in shown:
             flag = "" if r["resolved"] else "  (not resolved from a neighbour)"
             print(f"{r['label']:>16} {r['frequency_hz']:15.4f} {r['amplitude']:18.6g} {r['snr_db']:9.1f}{flag}")
@@ -654,6 +667,16 @@ def _print_text(args, s, spec, peaks, out) -> None:
         o = out["orders"]
         print(f"orders ({o['speed_profile']}, {o['n_revolutions']} revolutions): FM0 {o['fm0']:.4g}, FM4 {o['fm4']:.4g}, "
               f"NA4 {o['na4']:.4g}, M6A {o['m6a']:.4g}, M8A {o['m8a']:.4g}, SER {o['ser']:.4g}")
+        if "speed_rpm_start" in o:
+            print(f"speed profile: {o['speed_rpm_start']:.6g} rpm at the start, {o['speed_rpm_end']:.6g} rpm at the end "
+                  f"({o['speed_rpm_min']:.6g} … {o['speed_rpm_max']:.6g} rpm)")
+        shown = [r for r in o["lines"] if not r["below_floor"]]
+        if shown:
+            print(f"gear lines in orders (least-squares fit; {len(o['lines']) - len(shown)} more within "
+                  f"{sig.FLOOR_MARGIN_DB:g} dB of the noise floor not shown):")
+            print(f"{'label':>16} {'order':>15} {'amplitude' + unit:>18} {'SNR [dB]':>9}")
+            for r in shown:
+                print(f"{r['label']:>16} {r['order']:15.4f} {r['amplitude']:18.6g} {r['snr_db']:9.1f}")
 
 
 def _waterfall_figure(args, s, out):

@@ -154,6 +154,16 @@ def test_orders_of_a_run_up_without_tacho_from_the_speed_range(tmp_path, capsys)
     assert lines["1xGMF+1xf1"]["amplitude"] == pytest.approx(0.1, rel=5e-3)
     assert o["tracked_order"] == 25 and o["tracked_line_snr_db"] > 30
     assert any("middle of --speed-range" in n for n in out["notices"])
+    # the text output tells the speed profile and the order lines (a person reads the same table); --plot draws
+    # the order spectrum beside the time spectrum
+    png = tmp_path / "orders.png"
+    assert main(["spectrum", str(p), "--teeth", str(Z1), "--orders", "--speed-range", "450,750", "--plot", str(png)]) == 0
+    text = capsys.readouterr().out
+    assert png.stat().st_size > 1000
+    start = next(ln for ln in text.splitlines() if ln.startswith("speed profile: "))
+    assert float(start.split()[2]) == pytest.approx(480.0, rel=5e-4) and "rpm at the end" in start
+    row = next(ln.split() for ln in text.splitlines() if ln.split()[:1] == ["1xGMF"] and "order" not in ln)
+    assert float(row[1]) == pytest.approx(25.0) and float(row[2]) == pytest.approx(0.8, rel=5e-3)
 
 
 def test_speed_range_options_are_checked(am_record, capsys):
