@@ -453,8 +453,8 @@ def order_analysis(path, s, x, fs_arg, gmf, shafts, *, speed_channel=None, tacho
         rows.append(r)
     tsa, n_rev = sig.time_synchronous_average(xa, spr)
     ci = sig.condition_indicators(tsa, teeth)
-    return {"_spectrum": sig.order_spectrum(xa, spr), "speed_profile": source, **extra, "samples_per_rev": spr, "n_revolutions": n_rev, "teeth": teeth,
-            "lines": rows, "tsa_rms": float(np.sqrt(np.mean((tsa - tsa.mean()) ** 2))), "fm0": ci.fm0,
+    return {"_spectrum": sig.order_spectrum(xa, spr), "speed_profile": source, **extra, "samples_per_rev": spr,
+            "n_revolutions": n_rev, "teeth": teeth, "lines": rows, "tsa_rms": float(np.sqrt(np.mean((tsa - tsa.mean()) ** 2))), "fm0": ci.fm0,
             "fm4": ci.fm4, "na4": ci.na4, "m6a": ci.m6a, "m8a": ci.m8a, "ser": ci.ser, "notices": notices + list(fit.notes)}
 
 
@@ -581,7 +581,8 @@ def _write_plot(args, results) -> None:
     ratios = [10] + [6] * has_env + [8] * has_orders
     fig, axes = plt.subplots(len(results), len(ratios), figsize=(sum(ratios), 4.8 * len(results)), squeeze=False,
                              gridspec_kw={"width_ratios": ratios})
-    for ax, (s, spec, peaks, out, welch_spec, envelope, order_spec) in zip(axes[:, 0], results):
+    for row, (s, spec, peaks, out, welch_spec, envelope, order_spec) in enumerate(results):
+        ax = axes[row, 0]
         marks = [(r["frequency_hz"], r["label"]) for r in out["lines"] if not r["below_floor"]]
         sig.spectrum_figure(spec, peaks, unit=s.unit, title=f"{s.name} ({args.file})", fmax_hz=args.fmax,
                             db=not args.linear, lines=marks, ax=ax, label="spectrum" if welch_spec is not None else None)
@@ -597,12 +598,12 @@ def _write_plot(args, results) -> None:
             band = f"{e['band_hz'][0]:.5g} … {e['band_hz'][1]:.5g} Hz" + (
                 f" ({e['gmf_harmonic']}×GMF)" if e["gmf_harmonic"] else "")
             marks = [(r["frequency_hz"], r["label"]) for r in e["lines"] if not r["below_floor"]]
-            ax_e = axes[list(axes[:, 0]).index(ax), 1]
+            ax_e = axes[row, 1]
             sig.spectrum_figure(env_spec, env_peaks, unit=s.unit, title=f"{s.name}: envelope spectrum of {band}",
                                 fmax_hz=0.5 * e["bandwidth_hz"], db=not args.linear, lines=marks, ax=ax_e)
         if order_spec is not None:
             o = out["orders"]
-            ax_o = axes[list(axes[:, 0]).index(ax), -1]
+            ax_o = axes[row, -1]
             marks = [(r["order"], r["label"]) for r in o["lines"] if not r["below_floor"]]
             top = max([m[0] for m in marks], default=2.0 * o["teeth"])
             sig.spectrum_figure(order_spec, (), unit=s.unit, title=f"{s.name}: order spectrum ({o['speed_profile']})",
@@ -616,7 +617,6 @@ def _write_plot(args, results) -> None:
 
 def _print_text(args, s, spec, peaks, out) -> None:
     """The human-readable tables of one channel."""
-    from gearbox_mbs.post import signal as sig
     unit = f" [{s.unit}]" if s.unit else ""
     print(f"{out['file']}: channel {s.name!r}, fs = {s.fs_hz:g} Hz, window {out['window_s']:.4g} s "
           f"(Δf = {spec.df_hz:.4g} Hz, {args.window})")
@@ -639,14 +639,7 @@ def _print_text(args, s, spec, peaks, out) -> None:
     for p in peaks:
         print(f"{p.frequency_hz:15.4f} {p.amplitude:18.6g}  {p.label or '-'}")
     if out["lines"]:
-        shown = [r for r in out["lines"] if not r["below_floor"]]
-        print(f"gear lines (least-squares fit; {len(out['lines']) - len(shown)} more within "
-              f"{sig.FLOOR_MARGIN_DB:g} dB of the noise floor not shown)" + (":" if shown else ""))
-        if shown:
-            print(f"{'label':>16} {'frequency [Hz]':>15} {'amplitude' + unit:>18} {'SNR [dB]':>9}")
-        for r in shown:
-            flag = "" if r["resolved"] else "  (not resolved from a neighbour)"
-            print(f"{r['label']:>16} {r['frequency_hz']:15.4f} {r['amplitude']:18.6g} {r['snr_db']:9.1f}{flag}")
+        _print_line_table("gear lines", out["lines"], "frequency_hz", "frequency [Hz]", unit, always=True)
     if out["unlabelled_peaks"]:
         print("largest lines the gear lines do not explain:")
         for r in out["unlabelled_peaks"]:
@@ -670,13 +663,23 @@ def _print_text(args, s, spec, peaks, out) -> None:
         if "speed_rpm_start" in o:
             print(f"speed profile: {o['speed_rpm_start']:.6g} rpm at the start, {o['speed_rpm_end']:.6g} rpm at the end "
                   f"({o['speed_rpm_min']:.6g} … {o['speed_rpm_max']:.6g} rpm)")
-        shown = [r for r in o["lines"] if not r["below_floor"]]
-        if shown:
-            print(f"gear lines in orders (least-squares fit; {len(o['lines']) - len(shown)} more within "
-                  f"{sig.FLOOR_MARGIN_DB:g} dB of the noise floor not shown):")
-            print(f"{'label':>16} {'order':>15} {'amplitude' + unit:>18} {'SNR [dB]':>9}")
-            for r in shown:
-                print(f"{r['label']:>16} {r['order']:15.4f} {r['amplitude']:18.6g} {r['snr_db']:9.1f}")
+        _print_line_table("gear lines in orders", o["lines"], "order", "order", unit)
+
+
+def _print_line_table(title: str, rows, key: str, column: str, unit: str, always: bool = False) -> None:
+    """A least-squares gear-line table (rows of :meth:`~gearbox_mbs.post.signal.LineFit.rows`, their position
+    under ``key``): the lines above the noise floor; the heading alone when none is (only with ``always``)."""
+    from gearbox_mbs.post import signal as sig
+    shown = [r for r in rows if not r["below_floor"]]
+    if not shown and not always:
+        return
+    print(f"{title} (least-squares fit; {len(rows) - len(shown)} more within {sig.FLOOR_MARGIN_DB:g} dB of the "
+          "noise floor not shown)" + (":" if shown else ""))
+    if shown:
+        print(f"{'label':>16} {column:>15} {'amplitude' + unit:>18} {'SNR [dB]':>9}")
+    for r in shown:
+        flag = "" if r["resolved"] else "  (not resolved from a neighbour)"
+        print(f"{r['label']:>16} {r[key]:15.4f} {r['amplitude']:18.6g} {r['snr_db']:9.1f}{flag}")
 
 
 def _waterfall_figure(args, s, out):

@@ -44,7 +44,7 @@ __all__ = [
     "gear_lines", "noise_floor", "significant_peaks", "FLOOR_MARGIN_DB",
     "label_frequency", "label_peaks", "phase_at", "cross_phase", "LineFit", "LINE_FIT_WINDOWS", "fit_lines",
     "fit_gear_lines", "SpeedEstimate", "estimate_speed", "line_component", "order_axis", "waterfall", "order_track",
-    "speed_from_tacho", "SpeedProfile", "estimate_speed_profile", "angular_resample", "order_spectrum", "time_synchronous_average", "ConditionIndicators",
+    "speed_from_tacho", "SpeedProfile", "estimate_speed_profile", "shaft_angle", "angular_resample", "order_spectrum", "time_synchronous_average", "ConditionIndicators",
     "condition_indicators", "normalised_moment", "envelope_signal", "envelope_spectrum", "annotate_lines", "spectrum_figure",
 ]
 
@@ -1798,7 +1798,7 @@ def estimate_speed_profile(x, fs_hz: float, order: float, speed_range_hz: tuple[
         f_hat = np.interp(t, tc, ridge_hz)
     if np.min(f_hat) <= 0:
         f_hat = np.maximum(f_hat, 0.5 * lo)
-    theta = np.concatenate([[0.0], np.cumsum(0.5 * (f_hat[1:] + f_hat[:-1]) / fs)])
+    theta = shaft_angle(f_hat, fs)
     corr = math.inf
     # harmonics h·order of the line below Nyquist join the demodulation from the second step on: each gives the
     # angle error from its own phase, weighted by (h |z_h|)² sample by sample (its inverse variance in white
@@ -1829,7 +1829,7 @@ def estimate_speed_profile(x, fs_hz: float, order: float, speed_range_hz: tuple[
         refined, largest = _refine_ends(x, fs, theta, speed, lines, n_end)
         if np.all(np.isfinite(refined)) and largest < 0.05:
             speed = refined
-            theta = np.concatenate([[0.0], np.cumsum(0.5 * (speed[1:] + speed[:-1]) / fs)])
+            theta = shaft_angle(speed, fs)
         else:
             notes.append(f"the fit of the record's ends did not settle (correction {100 * largest:.3g} % of the "
                          "speed): their first and last ≈ 1/(2πσ) rest on the demodulation alone")
@@ -1841,6 +1841,13 @@ def estimate_speed_profile(x, fs_hz: float, order: float, speed_range_hz: tuple[
         notes.append("the estimated speed is not positive everywhere: check speed_range_hz and the order tracked")
         speed = np.maximum(speed, 1e-6 * hi)
     return SpeedProfile(speed, theta - theta[0], o, t0_s + tc, ridge_hz, snr, corr, tuple(notes))
+
+
+def shaft_angle(speed_hz, fs_hz: float) -> np.ndarray:
+    """Shaft angle [rev] at every sample of a speed ``speed_hz`` [Hz] sampled at ``fs_hz`` [Hz]: ∫ f dt by the
+    trapezoidal rule, 0 at the first sample (the angle :func:`angular_resample` resamples on)."""
+    f = np.asarray(speed_hz, dtype=float)
+    return np.concatenate([[0.0], np.cumsum(0.5 * (f[1:] + f[:-1]) / fs_hz)])
 
 
 def angular_resample(x, fs_hz: float, speed_hz, *, samples_per_rev: int | None = None,
@@ -1881,7 +1888,7 @@ def angular_resample(x, fs_hz: float, speed_hz, *, samples_per_rev: int | None =
     sp = np.abs(sp)
     if not np.all(np.isfinite(sp)) or np.min(sp) <= 0:
         raise ParameterError("speed_hz", f"minimum {float(np.min(sp)):g} Hz", "must be finite and > 0 (no standstill)")
-    theta = np.concatenate([[0.0], np.cumsum(0.5 * (sp[1:] + sp[:-1]) / fs)])
+    theta = shaft_angle(sp, fs)
     spr = int(2 ** round(np.log2(fs / np.mean(sp)))) if samples_per_rev is None else \
         check_int("samples_per_rev", samples_per_rev, 4)
     ang = np.arange(int(np.floor(theta[-1] * spr)) + 1) / spr
