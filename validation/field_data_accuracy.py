@@ -146,10 +146,54 @@ def moments():
     print(f"Gaussian, 2^20 samples: FM4 {ci.fm4:.4f} (3), M6A {ci.m6a:.3f} (15 ± 0.08), M8A {ci.m8a:.2f} (105 ± 1.3)")
 
 
+def speed_profile_hard_cases():
+    """The speed profile where a run-up is hardest: strong lines one order away, noise, resonances, near-constant
+    speed (the cases of tests/post/test_orders.py and tests/cli/test_spectrum.py, and noisier variants of the
+    latter over 12 noise seeds). References: the analytic profiles."""
+    print("\n## speed profile without a tacho, hard cases (every sample / inner 90 % / first sample [%])")
+
+    def errors(sp, f, t):
+        e = 100 * np.abs(sp.speed_hz / f - 1)
+        inner = (t > 0.05 * t[-1]) & (t < 0.95 * t[-1])
+        return e.max(), e[inner].max(), e[0]
+
+    fs, z = 20000.0, 25
+    t = np.arange(int(fs * 6.0)) / fs
+    f = 8.0 + (2.0 / 3.0) * t
+    th = 8.0 * t + t ** 2 / 3.0
+    dip = 1.0 - 0.98 * np.exp(-((f - 10.0) / 0.4) ** 2)          # 1×GMF swallowed around 10 Hz
+    early = 1.0 - 0.9 * np.exp(-((f - 8.33) / 0.15) ** 2)        # 1×GMF down to 10 % 0.5 s after the start
+    for name, a1 in (("resonance swallows 1×GMF at 10 Hz", dip), ("resonance 0.5 s after the start", early)):
+        x = a1 * np.cos(2 * np.pi * z * th) + 0.5 * np.cos(2 * np.pi * 2 * z * th) \
+            + 0.1 * np.cos(2 * np.pi * (z + 1) * th) + np.random.default_rng(2).normal(0.0, 0.02, t.size)
+        print(f"{name}: %.4f / %.4f / %.4f" % errors(sig.estimate_speed_profile(x, fs, z, (7.0, 13.0)), f, t))
+    t8 = np.arange(int(fs * 8.0)) / fs
+    f = 25.0 * (1 + 0.002 * np.sin(2 * np.pi * 0.1 * t8))
+    th = 25.0 * t8 + 25.0 * 0.002 * (1 - np.cos(2 * np.pi * 0.1 * t8)) / (2 * np.pi * 0.1)
+    x = np.cos(2 * np.pi * 30 * th) + 0.3 * np.cos(2 * np.pi * 60 * th) + 0.1 * np.cos(2 * np.pi * 31 * th) \
+        + np.random.default_rng(0).normal(0, 0.1, t8.size)
+    print("near-constant 25 Hz ± 0.2 %%, noise 0.1: %.4f / %.4f / %.4f"
+          % errors(sig.estimate_speed_profile(x, fs, 30, (24.5, 25.5)), f, t8))
+    # the CLI test's record: 5 kHz, 480 → 720 rpm, 1×GMF 0.8 and its sideband 0.1 one order away (separation 1)
+    fs = 5000.0
+    t = np.arange(int(fs * 6.0)) / fs
+    f = 8.0 + (2.0 / 3.0) * t
+    th = 8.0 * t + t ** 2 / 3.0
+    for second in (0.0, 0.2):
+        for noise in (1e-3, 1e-2, 3e-2):
+            e = np.array([errors(sig.estimate_speed_profile(
+                0.8 * np.cos(2 * np.pi * z * th) + 0.1 * np.cos(2 * np.pi * (z + 1) * th)
+                + second * np.cos(2 * np.pi * 2 * z * th) + np.random.default_rng(seed).normal(0, noise, t.size),
+                fs, z, (7.5, 12.5), separation_orders=1.0), f, t) for seed in range(12)])
+            print(f"CLI record, 2×GMF {second}, noise {noise:g} (12 seeds, mean; worst every-sample "
+                  f"{e[:, 0].max():.4f}): %.4f / %.4f / %.4f" % tuple(e.mean(axis=0)))
+
+
 if __name__ == "__main__":
     line_fit_vs_dft()
     speed_and_lines()
     run_up()
     run_up_without_tacho()
     speed_profile_shapes()
+    speed_profile_hard_cases()
     moments()

@@ -1603,6 +1603,33 @@ def _lowpass(z: np.ndarray, fs: float, sigma_hz: float) -> np.ndarray:
     return filtered(np.conj(z[m:0:-1]) * u0 ** 2, np.conj(z[-2:-m - 2:-1]) * u1 ** 2)
 
 
+def _demodulate(x, fs: float, theta: np.ndarray, order: float, n_h: int, sigma_hz: float, steps: int,
+                alone_first: bool = True) -> tuple[np.ndarray, float]:
+    """The shaft angle ``theta`` [rev] corrected by ``steps`` phase-demodulation steps of the line of ``order`` in
+    ``x``: the signal shifted by exp(−2πi·h·order·θ), low-passed (:func:`_lowpass`, σ ``sigma_hz``), leaves the
+    angle error × 2π·h·order. The harmonics h ≤ ``n_h`` each give the angle error from their own phase, weighted
+    by (h |z_h|)² sample by sample (the inverse variance in white noise: a stronger 2×GMF sharpens the estimate, a
+    harmonic a resonance swallows drops out) — from the second step on if ``alone_first``. Returns the angle and
+    the last step's largest correction [rev]."""
+    corr = math.inf
+    for it in range(steps):
+        parts, weights = [], []
+        for h in range(1, (n_h if it or not alone_first else 1) + 1):
+            z = _lowpass(x * np.exp(-2j * np.pi * h * order * theta), fs, sigma_hz)
+            dpsi = np.unwrap(np.angle(z))
+            parts.append((dpsi - dpsi[0]) / (2 * np.pi * h * order))
+            weights.append((h * np.abs(z)) ** 2)
+        w_sum = np.sum(weights, axis=0)
+        # the harmonics' arbitrary phase offsets aligned on the first one's (weighted mean difference) before they
+        # are combined with weights that vary through the record
+        step = sum(w * (st + np.sum(w * weights[0] * (parts[0] - st)) / np.sum(w * weights[0]))
+                   for w, st in zip(weights, parts)) / np.maximum(w_sum, 1e-300)
+        step -= step[0]
+        theta = theta + step
+        corr = float(np.max(np.abs(step - step.mean())))
+    return theta, corr
+
+
 END_WINDOW_KERNELS = 4.0     # end windows of the speed profile's last stage [1/(2πσ)]
 END_PHASE_DEGREE = 7         # polynomial degree of the angle correction in an end window [-]
 END_SIGNIFICANCE = 3.0       # an end window's speed correction is applied beyond this many standard deviations [-]
@@ -1613,7 +1640,7 @@ def _orders_present(x, fs: float, theta: np.ndarray, wanted: Sequence[float], re
     """The orders ``wanted`` and every other line of the order spectrum of ``x`` resampled on the angle ``theta``
     [rev] that stands above its local noise (:func:`significant_peaks`, at most ``max_lines``), merged where two
     are closer than ``resolution`` [orders] (the stronger kept; ``wanted`` always)."""
-    speed = np.maximum(np.gradient(theta, 1.0 / fs), 1e-9)
+    speed = np.maximum(np.gradient(theta, 1.0 / fs, edge_order=2), 1e-9)
     _, xa, spr = angular_resample(x, fs, speed)
     spec = order_spectrum(xa, spr)
     found = significant_peaks(spec, n_peaks=max_lines, fmin_hz=resolution, fmax_hz=0.45 * spr)
@@ -1624,12 +1651,91 @@ def _orders_present(x, fs: float, theta: np.ndarray, wanted: Sequence[float], re
     return np.array(out)
 
 
+def _other_lines_removed(x, fs: float, theta: np.ndarray, orders: np.ndarray, n_keep: int, n_window: int,
+                         max_rows: int = 40000) -> np.ndarray:
+    """``x`` with the lines ``orders[n_keep:]`` taken out within ``n_window`` samples of each end of the record:
+    there every line of ``orders`` [-] is fitted with constant amplitudes on the angle ``theta`` [rev] (least
+    squares, at most ``max_rows`` samples, every k-th) and the fitted others subtracted, in full over the window's
+    outer half and blended out (cosine taper) over its inner half. Near the ends the demodulation's low-pass sees
+    one side only and a line one order away leaks into the tracked line's phase; in the interior it is
+    suppressed by the low-pass and stays."""
+    out = np.array(x, dtype=float)
+    n = x.size
+    u = np.arange(n_window) / (n_window - 1)
+    blend = np.where(u <= 0.5, 1.0, 0.5 * (1.0 + np.cos(2 * np.pi * (u - 0.5))))
+    rows = np.arange(0, n_window, max(1, int(np.ceil(n_window / max_rows))))
+    for side in (0, 1):
+        idx = np.arange(n_window) if side == 0 else np.arange(n - 1, n - 1 - n_window, -1)
+        ph = 2 * np.pi * orders[None, :] * theta[idx][:, None]
+        A = np.concatenate([np.cos(ph), np.sin(ph)], axis=1)
+        ab = np.linalg.lstsq(A[rows], x[idx[rows]], rcond=None)[0]
+        others = np.r_[np.arange(n_keep, orders.size), orders.size + np.arange(n_keep, orders.size)]
+        out[idx] -= blend * (A[:, others] @ ab[others])
+    return out
+
+
+END_ENVELOPE_DEGREE = 4      # magnitude envelope of the tracked harmonics in an end window [-]
+
+
+def _envelope_columns(u, lines):
+    """Columns u^j · line_k(u), j = 1 … ``END_ENVELOPE_DEGREE``, for each row of ``lines`` (k, rows): the
+    derivative of the model by the magnitude envelopes g_k(u) = 1 + Σ_j e_kj u^j."""
+    if lines.shape[0] == 0:
+        return np.zeros((u.size, 0))
+    P = u[:, None] ** np.arange(1, END_ENVELOPE_DEGREE + 1)[None, :]
+    return (lines.T[:, :, None] * P[:, None, :]).reshape(u.size, -1)
+
+
+def _end_degree(y, th, orders, u, degree, n_env=0):
+    """The degree (1 … ``degree``) of an end window's angle correction polynomial by the Bayesian information
+    criterion, m ln(RSS/m) + k ln m, on the fit linearised about no correction (one QR factorisation gives every
+    nested model's residual). The slope at the window's end scatters ≈ 8× more at degree 7 than at 3
+    (validation/field_data.md): a noisy record keeps a low degree, a clean one takes what its correction needs."""
+    ph = 2 * np.pi * orders[None, :] * th[:, None]
+    C, S = np.cos(ph), np.sin(ph)
+    A = np.concatenate([C, S], axis=1)
+    ab = np.linalg.lstsq(A, y, rcond=None)[0]
+    a, b = ab[:orders.size], ab[orders.size:]
+    dy = (2 * np.pi * orders[None, :] * (b[None, :] * C - a[None, :] * S)).sum(axis=1)
+    E = _envelope_columns(u, a[:n_env, None] * C[:, :n_env].T + b[:n_env, None] * S[:, :n_env].T)
+    J = np.concatenate([A, E, dy[:, None] * u[:, None] ** np.arange(1, degree + 1)[None, :]], axis=1)
+    q, _ = np.linalg.qr(J)
+    proj = (q.T @ y) ** 2
+    n_lin = A.shape[1] + E.shape[1]
+    rss = y @ y - np.cumsum(proj)[n_lin - 1 + np.arange(1, degree + 1)]
+    m = y.size
+    k = n_lin + np.arange(1, degree + 1)
+    crit = m * np.log(np.maximum(rss, 1e-300) / m) + np.log(m) * k
+    return int(np.argmin(crit)) + 1
+
+
+def _ends_demodulated(x, fs: float, theta: np.ndarray, speed: np.ndarray, order: float, n_h: int, sigma_hz: float,
+                      steps: int, n_window: int) -> np.ndarray:
+    """The speed [Hz] within ``n_window`` samples of each end replaced by that of ``steps`` demodulation steps
+    (:func:`_demodulate`) of ``x`` on a stretch of the record at that end, ``n_window`` + 6 kernels 1/(2πσ) long,
+    blended back over the 2 kernels past the window (cosine taper); the stretch's own cut lies 4 kernels further
+    in. The cost does not grow with the record."""
+    speed = speed.copy()
+    kern = fs / (2 * np.pi * sigma_hz)
+    n_seg = min(x.size, n_window + int(6 * kern))
+    i = np.arange(n_seg)
+    ramp = np.clip((i - n_window) / (2 * kern), 0.0, 1.0)
+    w = 0.5 * (1.0 + np.cos(np.pi * ramp))
+    for seg, wt in ((slice(0, n_seg), w), (slice(x.size - n_seg, x.size), w[::-1])):
+        th, _ = _demodulate(x[seg], fs, theta[seg], order, n_h, sigma_hz, steps, alone_first=False)
+        speed[seg] += wt * (np.gradient(th, 1.0 / fs, edge_order=2) - speed[seg])
+    return speed
+
+
 def _refine_ends(x, fs: float, theta: np.ndarray, speed: np.ndarray, orders: np.ndarray, n_window: int,
-                 degree: int = END_PHASE_DEGREE, steps: int = 6, max_rows: int = 40000) -> tuple[np.ndarray, float]:
+                 n_env: int = 0, degree: int = END_PHASE_DEGREE, steps: int = 6,
+                 max_rows: int = 40000) -> tuple[np.ndarray, float]:
     """The speed [Hz] within ``n_window`` samples of each end of the record corrected by a direct fit of the
-    signal there: x ≈ Σ_k a_k cos 2π o_k (θ + δ) + b_k sin 2π o_k (θ + δ) over the ``orders`` o_k (constant
-    amplitudes within the window) with the angle correction δ(u) = Σ_{j=1..degree} p_j u^j [rev] (u = 0 at the
-    record's end, 1 at the window's inner end), by Gauss–Newton (the amplitudes eliminated at every step). The
+    signal there: x ≈ Σ_k g_k(u) [a_k cos 2π o_k (θ + δ) + b_k sin 2π o_k (θ + δ)] over the ``orders`` o_k
+    (the first ``n_env`` — the tracked harmonics — with magnitude envelopes g_k = 1 + Σ_{j≤4} e_kj u^j, which
+    follow a resonance crossed in the window without absorbing the angle; the others constant) with the angle
+    correction δ(u) = Σ_{j=1..d} p_j u^j [rev] (u = 0 at the
+    record's end, 1 at the window's inner end; d ≤ ``degree`` by :func:`_end_degree`), by Gauss–Newton (the amplitudes eliminated at every step). The
     speed gains dδ/dt = c shrunk by max(0, 1 − k² var / c²) (var from the fit's covariance, k =
     ``END_SIGNIFICANCE``), blended out over the window's inner half (cosine taper), where the demodulation holds.
     At most ``max_rows`` samples enter the fit (every k-th, the highest order kept below their Nyquist).
@@ -1641,26 +1747,34 @@ def _refine_ends(x, fs: float, theta: np.ndarray, speed: np.ndarray, orders: np.
     f_top = float(np.max(orders)) * float(np.max(np.abs(speed)))              # highest line [Hz]
     stride = max(1, min(int(np.ceil(n_window / max_rows)), int(fs / (2.5 * max(f_top, 1e-9)))))
     rows = np.arange(0, n_window, stride)
-    U = u[rows, None] ** np.arange(1, degree + 1)[None, :]
     n_lin = 2 * orders.size
     for side in (0, 1):
         idx = np.arange(n_window) if side == 0 else np.arange(n - 1, n - 1 - n_window, -1)
         y, th = x[idx[rows]], theta[idx[rows]]
-        p = np.zeros(degree)
+        d = _end_degree(y, th, orders, u[rows], degree, n_env)
+        U = u[rows, None] ** np.arange(1, d + 1)[None, :]
+        P = u[rows, None] ** np.arange(1, END_ENVELOPE_DEGREE + 1)[None, :]
+        p = np.zeros(d)
+        e = np.zeros((n_env, END_ENVELOPE_DEGREE))
         for _ in range(steps):
             ph = 2 * np.pi * orders[None, :] * (th + U @ p)[:, None]
             C, S = np.cos(ph), np.sin(ph)
-            A = np.concatenate([C, S], axis=1)
+            g = np.ones_like(C)
+            g[:, :n_env] += P @ e.T
+            A = np.concatenate([g * C, g * S], axis=1)
             ab = np.linalg.lstsq(A, y, rcond=None)[0]
             a, b = ab[:orders.size], ab[orders.size:]
-            dy = (2 * np.pi * orders[None, :] * (b[None, :] * C - a[None, :] * S)).sum(axis=1)   # ∂x/∂δ
-            J = np.concatenate([A, dy[:, None] * U], axis=1)
+            dy = (2 * np.pi * orders[None, :] * g * (b[None, :] * C - a[None, :] * S)).sum(axis=1)   # ∂x/∂δ
+            E = _envelope_columns(u[rows], a[:n_env, None] * C[:, :n_env].T + b[:n_env, None] * S[:, :n_env].T)
+            J = np.concatenate([A, E, dy[:, None] * U], axis=1)
             step = np.linalg.lstsq(J, y - A @ ab, rcond=None)[0]
-            p = p + step[n_lin:]
+            n_fix = n_lin + E.shape[1]
+            e = e + step[n_lin:n_fix].reshape(n_env, END_ENVELOPE_DEGREE)
+            p = p + step[n_fix:]
         resid = (y - A @ ab) - J @ step
-        cov = np.linalg.pinv(J.T @ J)[n_lin:, n_lin:] * (resid @ resid) / max(y.size - J.shape[1], 1)
+        cov = np.linalg.pinv(J.T @ J)[n_fix:, n_fix:] * (resid @ resid) / max(y.size - J.shape[1], 1)
         # dδ/dt [Hz] at every sample of the window and its variance
-        dU = np.arange(1, degree + 1)[None, :] * u[:, None] ** np.arange(degree)[None, :] \
+        dU = np.arange(1, d + 1)[None, :] * u[:, None] ** np.arange(d)[None, :] \
             * (fs / (n_window - 1)) * (1.0 if side == 0 else -1.0)
         corr = dU @ p
         var = np.einsum("ij,jk,ik->i", dU, cov, dU)
@@ -1683,7 +1797,8 @@ def estimate_speed_profile(x, fs_hz: float, order: float, speed_range_hz: tuple[
        the ridge within order × ``speed_range_hz`` of the largest summed score — log amplitude of the line and,
        weighted 1/h, of its harmonics h ≤ ``harmonics`` (no lock on 2×GMF at twice the speed) — with a bounded
        step between slices, refined between bins (Gaussian interpolation; the power centroid where the line
-       sweeps over ≥ 6 bins within a slice), smoothed by a local quadratic regression → a first speed profile;
+       sweeps over ≥ 6 bins within a slice), smoothed by a local quadratic regression (the local quadratics of
+       neighbouring slices blended between their centres) → a first speed profile;
     2. phase demodulation (as Bonnardot, Badaoui, Randall, Danière & Guillet, MSSP 19 (2005) 766–785): the
        signal is shifted by exp(−2πi·order·θ(t)) with the current angle θ, low-passed (Gaussian, σ = 1/5 of
        the distance ``separation_orders`` × the lowest speed to the nearest other line), and the phase left is
@@ -1691,13 +1806,15 @@ def estimate_speed_profile(x, fs_hz: float, order: float, speed_range_hz: tuple[
        step on with the line's harmonics h ≤ ``harmonics`` as well, each angle error weighted by (h |z_h|)²
        sample by sample (a harmonic that a resonance swallows drops out; a stronger 2×GMF sharpens the
        estimate). The speed is dθ/dt;
-    3. the record's ends, where the low-pass of step 2 sees one side only: within 4/(2πσ) of each end the signal
-       is fitted directly — every line of the order spectrum standing above its noise, with constant amplitudes,
-       and an angle correction polynomial in time (degree 7) by Gauss–Newton — and the speed takes the
-       correction's derivative where it stands out of its own scatter (beyond 3 standard deviations, shrunk by
-       1 − (3σ/c)²), blended out towards the
-       window's inner end (validation/field_data.md: a ±10 % speed swing 0.44 → 0.013 % at the ends); skipped
-       when the record is shorter than three windows, and with a notice when the fit does not settle.
+    3. the record's ends, where the low-pass of step 2 sees one side only: within 4/(2πσ) of each end the lines
+       other than the tracked harmonics are taken out (a line one order away leaks into the demodulation
+       there) and the demodulation is repeated on a stretch at each end; then the signal there is fitted
+       directly — every line of the order spectrum standing above its noise, the tracked harmonics with
+       magnitude envelopes, the others constant, and an angle correction polynomial in time (degree ≤ 7 by the
+       Bayesian information criterion) by Gauss–Newton — and the speed takes the correction's derivative where
+       it stands out of its own scatter (beyond 3 standard deviations, shrunk by 1 − (3σ/c)²), blended out
+       towards the window's inner end (validation/field_data.md); skipped when the record is shorter than
+       three windows, and with a notice when the fit does not settle.
 
     Parameters
     ----------
@@ -1790,7 +1907,13 @@ def estimate_speed_profile(x, fs_hz: float, order: float, speed_range_hz: tuple[
             sw = np.sqrt(np.exp(-0.5 * (u / tau) ** 2))
             coef[j] = np.linalg.lstsq(sw[:, None] * np.stack([np.ones_like(u), u, u ** 2], axis=1), sw * ridge_hz,
                                       rcond=None)[0]
-        f_hat = np.interp(t, tc, coef[:, 0])
+        # between two slice centres the two local quadratics blended linearly (a linear interpolation of their
+        # values alone leaves a ripple f''·hop²/8 at the slice rate, far above σ, which no demodulation step sees)
+        j = np.clip(np.searchsorted(tc, t, side="right") - 1, 0, tc.size - 2)
+        w = np.clip((t - tc[j]) / (tc[j + 1] - tc[j]), 0.0, 1.0)
+        u0, u1 = t - tc[j], t - tc[j + 1]
+        f_hat = (1 - w) * (coef[j, 0] + coef[j, 1] * u0 + coef[j, 2] * u0 ** 2) \
+            + w * (coef[j + 1, 0] + coef[j + 1, 1] * u1 + coef[j + 1, 2] * u1 ** 2)
         for m, j in ((t < tc[0], 0), (t > tc[-1], -1)):
             u = t[m] - tc[j]
             f_hat[m] = coef[j, 0] + coef[j, 1] * u + coef[j, 2] * u ** 2
@@ -1799,34 +1922,23 @@ def estimate_speed_profile(x, fs_hz: float, order: float, speed_range_hz: tuple[
     if np.min(f_hat) <= 0:
         f_hat = np.maximum(f_hat, 0.5 * lo)
     theta = shaft_angle(f_hat, fs)
-    corr = math.inf
-    # harmonics h·order of the line below Nyquist join the demodulation from the second step on: each gives the
-    # angle error from its own phase, weighted by (h |z_h|)² sample by sample (its inverse variance in white
-    # noise), so a stronger 2×GMF sharpens the estimate and a harmonic a resonance swallows drops out
+    # harmonics h·order of the line below Nyquist join the demodulation from the second step on
     n_h = max(1, min(int(harmonics), int(0.5 * fs / (o * hi * (1 + 1e-3)))))
-    for it in range(n_it):
-        steps, weights = [], []
-        for h in range(1, (n_h if it else 1) + 1):
-            z = _lowpass(x * np.exp(-2j * np.pi * h * o * theta), fs, sigma)
-            dpsi = np.unwrap(np.angle(z))
-            steps.append((dpsi - dpsi[0]) / (2 * np.pi * h * o))
-            weights.append((h * np.abs(z)) ** 2)
-        w_sum = np.sum(weights, axis=0)
-        # the harmonics' arbitrary phase offsets aligned on the first one's (weighted mean difference) before they
-        # are combined with weights that vary through the record
-        step = sum(w * (st + np.sum(w * weights[0] * (steps[0] - st)) / np.sum(w * weights[0]))
-                   for w, st in zip(weights, steps)) / np.maximum(w_sum, 1e-300)
-        step -= step[0]
-        theta = theta + step
-        corr = float(np.max(np.abs(step - step.mean())))
-    speed = np.gradient(theta, 1.0 / fs)
+    theta, corr = _demodulate(x, fs, theta, o, n_h, sigma, n_it)
+    speed = np.gradient(theta, 1.0 / fs, edge_order=2)
     # 3. the record's ends, where the demodulation's low-pass sees one side only: a direct fit of the signal
     # there with a polynomial angle correction and every line that stands above the noise in the model
     n_end = int(END_WINDOW_KERNELS * fs / (2 * np.pi * sigma))
     if n_end >= 64 and 3 * n_end <= x.size:
         lines = _orders_present(x, fs, theta, [h * o for h in range(1, n_h + 1)],
                                 resolution=1.5 * fs / (n_end * lo))
-        refined, largest = _refine_ends(x, fs, theta, speed, lines, n_end)
+        if lines.size > n_h:
+            # the other lines taken out near the ends, where they leak into the demodulation, and the
+            # demodulation repeated there (validation/field_data.md: a sideband one order away, 0.02 % at the start)
+            speed = _ends_demodulated(_other_lines_removed(x, fs, theta, lines, n_h, n_end), fs, theta, speed,
+                                      o, n_h, sigma, n_it, n_end)
+            theta = shaft_angle(speed, fs)
+        refined, largest = _refine_ends(x, fs, theta, speed, lines, n_end, n_env=n_h)
         if np.all(np.isfinite(refined)) and largest < 0.05:
             speed = refined
             theta = shaft_angle(speed, fs)

@@ -55,7 +55,7 @@ def test_speed_profile_of_a_run_up_without_tacho_from_its_mesh_line():
     # run-up 8 → 12 Hz in 6 s (linear: the reference speed f(t) = 8 + 2t/3 Hz is analytic, independent), with the
     # mesh order 25, 2×mesh, sidebands 24/26, the shaft order, a line of another shaft at order 25·25/32 and noise
     # σ = 0.02: the 25th-order ridge of the short-time spectra, then phase demodulation, gives the speed at every
-    # sample within the issue's 0.005 % (the method reaches 1.7e-5 here, the record's ends included), and the
+    # sample within the issue's 0.005 % (the method reaches 1.3e-5 here, the record's ends included), and the
     # order spectrum resampled on it reads every order within 0.5 % (noise floor on the 0.1 line ≈ 0.15 %)
     t, f, th = run_up()
     lines = {Z: 1.0, 2 * Z: 0.3, Z - 1: 0.1, Z + 1: 0.08, 1: 0.2, Z * 25 / 32: 0.1}
@@ -81,8 +81,9 @@ def test_speed_profile_of_an_accelerating_run_up_does_not_lock_on_the_stronger_2
     # the speed rises 5 → 7.5 Hz as f(t) = 5 + 2.5 (t/8)² (analytic, independent) but the band given is wide,
     # 4–16 Hz: order 25 × that band holds 2×GMF all the time, and 2×GMF (1.0) is stronger than 1×GMF (0.5) —
     # a ridge of the line alone reads twice the speed (harmonics=1: 100 % off). Scored with its harmonics the
-    # ridge stays on order 25: the speed is within 0.05 % at every sample (0.016 % measured; 0.066 % at the ends
-    # without the end windows' direct fit), and the orders within 0.5 %
+    # ridge stays on order 25: the speed is within 0.01 % at every sample (0.0048 % measured; 0.066 % at the ends
+    # without the end windows' direct fit, 0.016 % with it before the ridge's local quadratics were blended), and
+    # the orders within 0.5 %
     fs = 10000.0
     t = np.arange(int(fs * 8.0)) / fs
     f = 5.0 + 2.5 * (t / 8.0) ** 2
@@ -90,7 +91,7 @@ def test_speed_profile_of_an_accelerating_run_up_does_not_lock_on_the_stronger_2
     x = 0.5 * np.cos(2 * np.pi * Z * th) + 1.0 * np.cos(2 * np.pi * 2 * Z * th) + 0.1 * np.cos(2 * np.pi * (Z + 1) * th) \
         + np.random.default_rng(0).normal(0.0, 0.05, t.size)
     sp = sig.estimate_speed_profile(x, fs, Z, (4.0, 16.0))
-    assert np.max(np.abs(sp.speed_hz / f - 1)) < 5e-4
+    assert np.max(np.abs(sp.speed_hz / f - 1)) < 1e-4
     _, xa, spr = sig.angular_resample(x, fs, sp.speed_hz)
     spec = sig.order_spectrum(xa, spr)
     for order, a in ((Z, 0.5), (2 * Z, 1.0), (Z + 1, 0.1)):
@@ -103,7 +104,7 @@ def test_speed_profile_of_a_fluctuating_speed_holds_at_the_record_ends():
     # the speed swings ±10 % every 4 s, f(t) = 10 + sin(2π·0.25 t) Hz (analytic, independent): where the record
     # starts and ends the demodulation's low-pass sees one side only (0.44 % off there); the direct fit of the end
     # windows (a polynomial angle correction with every line above the noise in the model) brings every sample
-    # within 0.05 % (0.013 % measured), the inner 90 % within 0.02 %
+    # within 0.05 % (0.015 % measured), the inner 90 % within 0.02 % (0.0054 %)
     fs = 20000.0
     t = np.arange(int(fs * 8.0)) / fs
     f = 10.0 + np.sin(2 * np.pi * 0.25 * t)
@@ -114,14 +115,14 @@ def test_speed_profile_of_a_fluctuating_speed_holds_at_the_record_ends():
     err = np.abs(sp.speed_hz / f - 1)
     inner = (t > 0.4) & (t < 7.6)
     assert err.max() < 5e-4 and err[inner].max() < 2e-4
-    assert np.max(np.abs(sp.angle_rev - th)) < 1e-2 / Z    # the angle within 1 % of a tooth (1.0e-4 rev measured)
+    assert np.max(np.abs(sp.angle_rev - th)) < 1e-2 / Z    # the angle within 1 % of a tooth (6.3e-5 rev measured)
 
 
 def test_speed_profile_of_a_noisy_near_constant_speed_keeps_the_ends_of_the_demodulation():
     # a measured record's case: 25 Hz ± 0.2 % (f(t) analytic, independent), lines 1 / 0.3 / 0.1 in noise σ 0.1.
     # Here the end windows' polynomial slope scatters more (0.027 % if applied as fitted) than the demodulation
     # errs: a correction within 3 standard deviations of zero is not applied, so every sample stays within the
-    # issue's 0.005 % (0.0024 % measured, the same as without the end windows)
+    # issue's 0.005 % (0.0032 % measured; 0.0024 % without the end windows)
     fs = 20000.0
     t = np.arange(int(fs * 8.0)) / fs
     f = 25.0 * (1 + 0.002 * np.sin(2 * np.pi * 0.1 * t))
@@ -144,6 +145,35 @@ def test_speed_profile_survives_a_resonance_that_swallows_the_tracked_line():
     alone = sig.estimate_speed_profile(x, FS, Z, (7.0, 13.0), harmonics=1)
     assert np.max(np.abs(both.speed_hz / f - 1)) < 1e-3
     assert np.max(np.abs(alone.speed_hz / f - 1)) > 1e-2
+
+
+def test_speed_profile_at_the_record_ends_beside_a_line_one_order_away():
+    # the CLI's run-up record (5 kHz, 480 → 720 rpm; 1×GMF 0.8, its shaft sideband 0.1 one order away, 2×GMF 0.2)
+    # in noise σ 0.01: at the record's ends the sideband leaked into the one-sided demodulation (0.015 % off at
+    # the first samples) and the end windows' degree-7 slope scattered too much to correct it. Taking the other
+    # lines out at the ends and choosing the end polynomial's degree by BIC keeps every sample within 0.01 %
+    # (0.0027 % measured at the start; 12 noise seeds: mean 0.0030 %, worst 0.0073 %). Reference: the analytic
+    # speed 8 + 2t/3 Hz
+    fs = 5000.0
+    t = np.arange(int(6 * fs)) / fs
+    f, th = 8.0 + (2.0 / 3.0) * t, 8.0 * t + t ** 2 / 3.0
+    x = 0.8 * np.cos(2 * np.pi * Z * th) + 0.1 * np.cos(2 * np.pi * (Z + 1) * th) \
+        + 0.2 * np.cos(2 * np.pi * 2 * Z * th) + np.random.default_rng(8).normal(0, 0.01, t.size)
+    sp = sig.estimate_speed_profile(x, fs, Z, (7.5, 12.5), separation_orders=1.0)
+    assert np.max(np.abs(sp.speed_hz / f - 1)) < 1e-4
+
+
+def test_speed_profile_follows_a_resonance_crossed_near_the_record_start():
+    # 1×GMF down to 10 % at 8.33 Hz, 0.5 s after the start of the 8 → 12 Hz run-up (2×GMF 0.5, order 26 0.1,
+    # noise σ 0.02): with constant amplitudes in the end window the start read 0.032 % off; the tracked harmonics'
+    # magnitude envelopes there follow the dip: every sample within 0.025 % (0.012 % measured). Reference: the
+    # analytic speed
+    t, f, th = run_up()
+    a1 = 1.0 - 0.9 * np.exp(-((f - 8.33) / 0.15) ** 2)
+    x = a1 * np.cos(2 * np.pi * Z * th) + 0.5 * np.cos(2 * np.pi * 2 * Z * th) \
+        + 0.1 * np.cos(2 * np.pi * (Z + 1) * th) + np.random.default_rng(2).normal(0.0, 0.02, t.size)
+    sp = sig.estimate_speed_profile(x, FS, Z, (7.0, 13.0))
+    assert np.max(np.abs(sp.speed_hz / f - 1)) < 2.5e-4
 
 
 def test_time_synchronous_average_keeps_the_shaft_synchronous_part():
