@@ -170,7 +170,8 @@ class Simulation:
         from gearbox_mbs.mbs.builder import build_model
 
         self.model = build_model(self.gearbox, self.scenario, housing=self._housing_object(),
-                                 compiled=self.solver.compiled, housing_formulation=self.housing_formulation)
+                                 compiled=self.solver.compiled, housing_formulation=self.housing_formulation,
+                                 rotation_nodes=self.solver.rotation_nodes)
         hs = self.model.housing
         if hs is not None:
             for b in self.gearbox.bearings:     # one sensor per seat (several bearings may share a seat)

@@ -20,7 +20,8 @@ DEFERRED = {
     "gearbox_mbs.cli": ("gearbox_mbs",),                     # one command loads its own modules when it runs
     "gearbox_mbs.simulation": ("gearbox_mbs.mbs",),          # Exudyn when a model is built
     "gearbox_mbs.contact.mesh_force": ("gearbox_mbs.contact.mesh_kernel",),   # numba kernel on first use
-    "gearbox_mbs.mbs": ("gearbox_mbs.contact.mesh_kernel", "gearbox_mbs.mbs.shaft_kernel"),
+    "gearbox_mbs.mbs": ("gearbox_mbs.contact.mesh_kernel", "gearbox_mbs.mbs.shaft_kernel",
+                        "gearbox_mbs.mbs.lie_group_kernel"),
     "gearbox_mbs.workflows.validation": ("gearbox_mbs.mbs",),
 }
 

@@ -7,6 +7,7 @@ from dataclasses import dataclass, replace
 from gearbox_mbs.errors import check_bool, check_choice, check_int, check_real
 
 METHODS = ("generalized-alpha", "newmark")
+ROTATION_NODES = ("lie-group", "euler-parameters")      # the first is the default
 
 
 @dataclass(frozen=True)
@@ -25,12 +26,16 @@ class SolverSettings:
     jacobian_every_step : with modified Newton, recompute the Jacobian once at every step
     newton_contractivity : with modified Newton, recompute the Jacobian when an iteration reduces the residual
         by less than this factor [-] (Exudyn's ``modifiedNewtonContractivity``, its default 0.5). 0.1: the
-        nonlinear formulation of the seed gearbox takes 4.5 instead of 7.1 iterations per step and ≈ 15 % less
-        time (validation/perf/newton_updates.py); the linear formulation keeps its one Jacobian either way
+        nonlinear formulation of the seed gearbox takes 2.7 iterations per step on Lie-group nodes (4.5 on
+        Euler-parameter nodes, 7.1 there with 0.5; validation/perf/newton_updates.py); the linear formulation
+        keeps its one Jacobian either way
     adaptive_step : let Exudyn halve the step on Newton failure (and recover)
     threads : Exudyn threads [-]
     compiled : evaluate the mesh elements with the numba kernel (≈ 4–6× faster than numpy; the first use on
         a machine compiles it, ≈ 15 s CPU, then it is cached)
+    rotation_nodes : the nonlinear formulation's shaft-node rotation coordinates: 'lie-group' (Exudyn's
+        ``NodeRigidBodyRotVecLG``, updated on the rotation group) or 'euler-parameters' (``NodeRigidBodyEP``);
+        the linear formulation has none
     """
 
     method: str = "generalized-alpha"
@@ -45,9 +50,11 @@ class SolverSettings:
     adaptive_step: bool = True
     threads: int = 1
     compiled: bool = True
+    rotation_nodes: str = ROTATION_NODES[0]
 
     def __post_init__(self):
         check_choice("method", self.method, METHODS)
+        check_choice("rotation_nodes", self.rotation_nodes, ROTATION_NODES)
         check_real("spectral_radius", self.spectral_radius, 0.0, 1.0)
         check_int("steps_per_mesh", self.steps_per_mesh, 2, 10000)
         if self.dt is not None:

@@ -1,7 +1,8 @@
 """Build the Exudyn model of a parallel-axis gear train from :class:`~gearbox_mbs.inputs.train.GearTrain`.
 
-Shafts: geometrically exact beams (``ObjectBeamGeometricallyExact``) on ``NodeRigidBodyEP`` nodes along
-global z (node reference rotation maps the beam axis, local x, onto z). Gear halves: rigid bodies
+Shafts: geometrically exact beams (``ObjectBeamGeometricallyExact``) on rigid-body nodes along global z
+(Lie-group ``NodeRigidBodyRotVecLG`` by default, or ``NodeRigidBodyEP``; the node reference rotation maps the beam
+axis, local x, onto z). Gear halves: rigid bodies
 (``ObjectRigidBody``) on the shaft node at the half centre (annulus from the shaft/bore diameter to the
 reference diameter); with ``GearOnShaft.attachment = 'face'`` the shaft under each half's face width is
 tied to it (RBE2 penalty: stiffened elements), with ``hub_diameter`` the gear body stiffens the shaft over
@@ -22,16 +23,18 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from gearbox_mbs.contact.mesh_force import half_mesh_geometry, LinearSpurMesh, SlicedHalfMesh, TabulatedStiffness
-from gearbox_mbs.errors import ParameterError
+from gearbox_mbs.errors import check_choice, ParameterError
 from gearbox_mbs.geometry.deviations import (gaps_from_coefficients, half_normal_backlash, HalfDeviation,
                                              mounting_gap_coefficients, slice_gap_flanks, slice_gap_flanks_many)
 from gearbox_mbs.geometry.involute import pair_geometry
 from gearbox_mbs.geometry.iso6336 import iso6336_stiffness
 from gearbox_mbs.geometry.slices import HelixSlices, normal_sign
 from gearbox_mbs.inputs.scenario import Scenario
+from gearbox_mbs.inputs.solver import ROTATION_NODES
 from gearbox_mbs.inputs.train import FACE_TIE_FACTOR, GearTrain
 from gearbox_mbs.mbs.housing import add_housing
 from gearbox_mbs.mbs.laws import AxialTorque, CombinedLaw, SpeedDrive, TiltSpring
+from gearbox_mbs.mbs.lie_group import LieGroupNodes, NU_REF_Z, rotation_matrix
 from gearbox_mbs.mbs.shaft import nearest_node, node_positions, P_REF_Z, section_properties, ShaftDamping
 
 
@@ -68,6 +71,7 @@ class Model:
     load_nodes: list = field(default_factory=list)       # (shaft, node index) per load
     load_signs: list = field(default_factory=list)       # signed share of the scenario torque per load
     info: dict = field(default_factory=dict)
+    rotation_nodes: str = "euler-parameters"             # the shaft nodes' rotation coordinates (build_model)
 
     def node(self, shaft: str, index: int) -> int:
         return self.shaft_nodes[shaft][index]
@@ -364,7 +368,7 @@ def drive_gains(train: GearTrain, layout: TrainLayout, drive_frequency: float = 
 
 def build_model(train: GearTrain, scenario: Scenario, housing=None, drive_frequency: float = 20.0,
                 drive_damping_ratio: float = 0.7, show: bool = False, compiled: bool = True,
-                housing_formulation: str = "linear") -> Model:
+                housing_formulation: str = "linear", rotation_nodes: str = ROTATION_NODES[0]) -> Model:
     """Create the Exudyn system of ``train`` operated as ``scenario``.
 
     Parameters
@@ -379,12 +383,18 @@ def build_model(train: GearTrain, scenario: Scenario, housing=None, drive_freque
     compiled : evaluate the mesh elements with the numba kernel (same arithmetic as the numpy path)
     housing_formulation : 'linear' (fixed-base constant-matrix superelement, default) or 'ffrf'
         (Exudyn's floating-frame reduced-order body; same physics, slower)
+    rotation_nodes : the shaft nodes' rotation coordinates: 'lie-group' (``NodeRigidBodyRotVecLG``, integrated on
+        the rotation group: a spinning shaft's predictor is exact in the rotation, fewer Newton iterations) or
+        'euler-parameters' (``NodeRigidBodyEP``); the force laws are written on Euler parameters and act on
+        Lie-group nodes through :class:`gearbox_mbs.mbs.lie_group.LieGroupNodes`
     """
     import exudyn as exu
     import exudyn.itemInterface as eii
     from exudyn.rigidBodyUtilities import AngularVelocity2EulerParameters_t
 
     check_coast_friction(train, scenario)
+    check_choice("rotation_nodes", rotation_nodes, ROTATION_NODES)
+    lie = rotation_nodes == "lie-group"
     for m in train.meshes:
         if m.law != "sliced":
             raise ParameterError(f"mesh {m.name!r} law", m.law, "is available in the linear formulation only "
@@ -401,10 +411,18 @@ def build_model(train: GearTrain, scenario: Scenario, housing=None, drive_freque
     for sh in train.shafts:
         z = layout.shaft_z[sh.name]
         x0, y0 = sh.axis_xy
-        ep_t = AngularVelocity2EulerParameters_t([0, 0, ratios[sh.name] * om0], P_REF_Z)
-        nodes = [mbs.AddNode(eii.NodeRigidBodyEP(
-            referenceCoordinates=[x0, y0, float(zi)] + list(P_REF_Z), initialVelocities=[0, 0, 0] + list(ep_t),
-            visualization=eii.VNodeRigidBodyEP(show=False))) for zi in z]
+        spin = [0, 0, ratios[sh.name] * om0]
+        if lie:
+            # body-frame angular velocity R_refᵀ ω (the beam axis, local x, is global z)
+            w_body = list(rotation_matrix(P_REF_Z).T @ spin)
+            nodes = [mbs.AddNode(eii.NodeRigidBodyRotVecLG(
+                referenceCoordinates=[x0, y0, float(zi)] + list(NU_REF_Z), initialVelocities=[0, 0, 0] + w_body,
+                visualization=eii.VNodeRigidBodyRotVecLG(show=False))) for zi in z]
+        else:
+            ep_t = AngularVelocity2EulerParameters_t(spin, P_REF_Z)
+            nodes = [mbs.AddNode(eii.NodeRigidBodyEP(
+                referenceCoordinates=[x0, y0, float(zi)] + list(P_REF_Z), initialVelocities=[0, 0, 0] + list(ep_t),
+                visualization=eii.VNodeRigidBodyEP(show=False))) for zi in z]
         sections = shaft_sections(train, sh.name, z)
         for e, sp in enumerate(sections):
             sec = exu.BeamSection()
@@ -418,7 +436,8 @@ def build_model(train: GearTrain, scenario: Scenario, housing=None, drive_freque
                 nodeNumbers=[nodes[e], nodes[e + 1]], length=float(z[e + 1] - z[e]), sectionData=sec,
                 visualization=eii.VObjectBeamGeometricallyExact(show=show)))
         if sh.damping_beta > 0:
-            _add_generic(mbs, eii, nodes, ShaftDamping(z, sections, sh.damping_beta))
+            law = ShaftDamping(z, sections, sh.damping_beta)
+            _add_generic(mbs, eii, nodes, LieGroupNodes(law, len(nodes)) if lie else law)
         shaft_nodes[sh.name] = nodes
 
     # ---------------- gear halves (rigid bodies on the shaft node at the half centre)
@@ -460,6 +479,9 @@ def build_model(train: GearTrain, scenario: Scenario, housing=None, drive_freque
 
     # ---------------- meshes
     half_meshes, f_mesh = mesh_laws(train, scenario, layout, compiled)
+    # the force the Newton residual is measured against (Lie-group nodes: a spinning shaft's predictor is exact
+    # in the rotation, so the first residual of a step is small and an absolute tolerance decides)
+    force_scale = max([abs(scenario.torque) / pair_geometry(train.gear_pair(m)).rb2 for m in train.meshes] + [1e3])
     if compiled and half_meshes:
         from gearbox_mbs.contact.mesh_kernel import announce_compile, mesh_eval
 
@@ -481,7 +503,7 @@ def build_model(train: GearTrain, scenario: Scenario, housing=None, drive_freque
     nodes_all = sorted({int(n) for _, ns in user_laws for n in ns})
     pos = {n: k for k, n in enumerate(nodes_all)}
     combined = CombinedLaw([(law, [pos[int(n)] for n in ns]) for law, ns in user_laws], len(nodes_all))
-    obj = _add_generic(mbs, eii, nodes_all, combined)
+    obj = _add_generic(mbs, eii, nodes_all, LieGroupNodes(combined, len(nodes_all)) if lie else combined)
     for hm in half_meshes:
         hm.object_number = obj
 
@@ -489,8 +511,10 @@ def build_model(train: GearTrain, scenario: Scenario, housing=None, drive_freque
                  ratios=ratios, half_meshes=half_meshes, gear_half_nodes=layout.gear_half_nodes,
                  bearing_objects=bearing_objects, drive=drive, drive_node=drive_node,
                  load_nodes=load_nodes, load_signs=load_signs, mesh_frequency=f_mesh, housing=handles,
+                 rotation_nodes=rotation_nodes,
                  info=dict(J_drive_equivalent=gains["J_drive_equivalent"], J_polar=gains["J_polar"],
                            mass=gains["mass"], drive_kp=gains["k_p"], drive_kd=gains["k_d"],
+                           force_scale_n=force_scale,
                            n_nodes={k: len(v) for k, v in shaft_nodes.items()}))
 
 

@@ -10,6 +10,7 @@ import warnings
 import numpy as np
 
 from gearbox_mbs.inputs.solver import SolverSettings
+from gearbox_mbs.mbs.lie_group import euler_parameter_coordinates
 
 MIN_STEPS_PER_MESH = 40
 
@@ -169,7 +170,14 @@ def integrate(model, solver: SolverSettings, t_end: float, quiet: bool = False) 
     bearing_sensors = {name: mbs.AddSensor(eii.SensorObject(objectNumber=o, storeInternal=True, writeToFile=False,
                                                             outputVariableType=exu.OutputVariableType.Force))
                        for name, o in model.bearing_objects.items()}
-    run = run_with_progress(mbs, settings_for(solver, n_steps, dt), n_steps, dt, quiet)
+    settings = settings_for(solver, n_steps, dt)
+    lie = getattr(model, "rotation_nodes", "") == "lie-group"
+    if lie:
+        # converged when the residual per coordinate is below rtol × the nominal mesh force (Exudyn:
+        # ‖r‖ / n ≤ absoluteTolerance), or by the relative rule; on Lie-group nodes the first residual of a step
+        # is small (the rotation predictor is exact for a steady spin), so this rule decides most steps
+        settings.timeIntegration.newton.absoluteTolerance = solver.newton_rtol * model.info["force_scale_n"]
+    run = run_with_progress(mbs, settings, n_steps, dt, quiet)
     status, message, solver_output = run["status"], run["message"], run["solver_output"]
     wall, cpu = run["wall_s"], run["cpu_s"]
     newton_its, jacobians = run["newton_iterations"], run["jacobians"]
@@ -183,6 +191,8 @@ def integrate(model, solver: SolverSettings, t_end: float, quiet: bool = False) 
     n = min([len(v[0]) for v in data.values()] + [len(v) for v in bearing_data.values()])
     t = next(iter(data.values()))[0][:n, 0]
     nodes = {k: (v[0][:n, 1:], v[1][:n, 1:]) for k, v in data.items()}
+    if lie:         # as Euler-parameter coordinates, which the force laws and channels read
+        nodes = {k: euler_parameter_coordinates(q, qt, continuous=True)[:2] for k, (q, qt) in nodes.items()}
     bearings = {name: v[:n, 1:4] for name, v in bearing_data.items()}
     t_reached = float(t[-1]) if n else 0.0
     if status == "ok" and t_reached < n_steps * dt - 0.5 * dt:

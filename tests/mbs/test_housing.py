@@ -227,11 +227,13 @@ def test_gearbox_gmf_response_rigid_limit_and_transmission_error(gearbox_runs):
 
 @pytest.mark.slow
 def test_gearbox_linear_equals_ffrf(coarse):
-    """Whole test gearbox, 0.02 s: the FFRF housing gives the same bearing forces and housing channels."""
+    """Whole test gearbox, 0.02 s: the FFRF housing gives the same bearing forces and housing channels (Newton
+    tolerance 1e-8 for both: the two formulations agree to the iteration's tolerance, not beyond)."""
     from gearbox_mbs.simulation import Simulation
     from gearbox_mbs.catalog.scenarios import baseline
 
     gb, sc = baseline.gearbox("test"), baseline.scenario("test")
+    sc = sc.with_(solver=sc.solver.with_(newton_rtol=1e-8))
     lin = Simulation(gb, sc, housing=coarse, quiet=True, t_end=0.02, formulation="nonlinear").run()
     ffrf = Simulation(gb, sc, housing=coarse, quiet=True, t_end=0.02, housing_formulation="ffrf",
                       formulation="nonlinear").run()

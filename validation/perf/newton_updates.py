@@ -1,7 +1,8 @@
 """Benchmark: Newton iterations per step against the Jacobian update rule, both formulations, interleaved.
 
 Runs the seed 002/003 gearbox (default: the seed's fidelity, rigid housing) with Exudyn's modified Newton and
-each update rule in turn — the Jacobian recomputed when an iteration contracts the residual by less than
+each update rule in turn (the nonlinear formulation on each shaft-node type of ``--nodes``: Lie-group or
+Euler-parameter rotation coordinates) — the Jacobian recomputed when an iteration contracts the residual by less than
 ``newton_contractivity`` (0.5 is Exudyn's default), or at every step — and each relative Newton tolerance
 (``--rtols``, default the SolverSettings one), and prints per run iterations per step,
 Jacobians, ms per step, the steady GMF amplitude of the mesh force of the first half and the largest relative
@@ -12,7 +13,7 @@ Usage::
 
     python validation/perf/newton_updates.py [--level full] [--t-end 0.3] [--nonlinear-t-end 0.25] [--rounds 2]
                                              [--rules 0.5,0.2,0.1,every] [--formulations linear,nonlinear]
-                                             [--rtols 1e-6,1e-4]
+                                             [--rtols 1e-6,1e-4] [--nodes lie-group,euler-parameters]
 """
 
 from __future__ import annotations
@@ -34,8 +35,9 @@ def rule_settings(rule: str) -> dict:
     return dict(jacobian_every_step=True) if rule == "every" else dict(newton_contractivity=float(rule))
 
 
-def one_run(formulation, gb, sc, rule, rtol=None):
-    changes = rule_settings(rule) | ({} if rtol is None else dict(newton_rtol=rtol))
+def one_run(formulation, gb, sc, rule, rtol=None, nodes=None):
+    changes = rule_settings(rule) | ({} if rtol is None else dict(newton_rtol=rtol)) \
+        | ({} if nodes is None else dict(rotation_nodes=nodes))
     sim = Simulation(gb, sc.with_(solver=sc.solver.with_(**changes)), formulation=formulation, quiet=True)
     res = sim.run()
     st = res.stats
@@ -76,6 +78,8 @@ def main(argv=None):
                     help="comma-separated: contractivities and/or 'every' (default: 0.5,0.2,0.1,every)")
     ap.add_argument("--formulations", default="linear,nonlinear")
     ap.add_argument("--rtols", default=None, help="comma-separated relative Newton tolerances (default: SolverSettings')")
+    ap.add_argument("--nodes", default="lie-group,euler-parameters",
+                    help="the nonlinear formulation's shaft-node rotation coordinates, comma-separated")
     args = ap.parse_args(argv)
     rules = args.rules.split(",")
     rtols = [None] if args.rtols is None else [float(v) for v in args.rtols.split(",")]
@@ -89,20 +93,21 @@ def main(argv=None):
     for f in forms:                                   # warm-up: numba kernels
         Simulation(gb, sc.with_(t_end=0.005, steady_start=None), formulation=f, quiet=True).run()
     rows = []
-    cases = [(f, rule, rtol) for f in forms for rtol in rtols for rule in rules]
+    kinds = [(f, n) for f in forms for n in (args.nodes.split(",") if f == "nonlinear" else [None])]
+    cases = [(f, n, rule, rtol) for f, n in kinds for rtol in rtols for rule in rules]
     for _ in range(args.rounds):
-        for f, rule, rtol in cases:
-            r = one_run(f, gb, sc_of[f], rule, rtol)
-            rows.append(((f, rule, rtol), r))
+        for f, n, rule, rtol in cases:
+            r = one_run(f, gb, sc_of[f], rule, rtol, n)
+            rows.append(((f, n, rule, rtol), r))
             base = next(rr for c, rr in rows if c[0] == f)       # the formulation's first case of the first round
-            print(f"{f:9s} {rule:6s} rtol {rtol or sc.solver.newton_rtol:.0e} {r['status']:6s} {r['newton']:5.2f} "
+            print(f"{f:9s} {n or '':16s} {rule:6s} rtol {rtol or sc.solver.newton_rtol:.0e} {r['status']:6s} {r['newton']:5.2f} "
                   f"Newton/step  {r['jac']:6d} Jacobians  {r['ms']:7.3f} ms/step  GMF force {r['gmf_n']:.8g} N  "
                   f"channels vs first case ≤ {largest_difference(r['answer'], base['answer']):.1e}", flush=True)
     print("after:", uptime())
     for case in cases:
         sel = [r for c, r in rows if c == case]
-        f, rule, rtol = case
-        print(f"median {f:9s} {rule:6s} rtol {rtol or sc.solver.newton_rtol:.0e} "
+        f, n, rule, rtol = case
+        print(f"median {f:9s} {n or '':16s} {rule:6s} rtol {rtol or sc.solver.newton_rtol:.0e} "
               f"{statistics.median(r['newton'] for r in sel):5.2f} Newton/step "
               f"{statistics.median(r['ms'] for r in sel):7.3f} ms/step")
 
