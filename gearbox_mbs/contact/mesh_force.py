@@ -277,9 +277,11 @@ class SlicedHalfMesh:
     spin_sign : sign of the spin of gear 1 (sliding direction) [-]
     compiled : evaluate ``force``/``jacobian`` with the numba kernel :mod:`gearbox_mbs.contact.mesh_kernel`
         (same arithmetic; needs a :class:`TabulatedStiffness`)
-    jacobian_assumes_contact : :meth:`jacobian` / :meth:`jacobian_small` treat every slice off its back flank
-        as in drive contact — a Newton iteration matrix for modified Newton that already holds the mesh stiffness
-        before the load builds up (the forces are exact either way)
+    jacobian_assumes_contact : :meth:`jacobian` / :meth:`jacobian_small` treat every slice as in contact on
+        the flank that carries the load (with no load yet: the drive flanks, the back flanks if ``coast``) — a
+        Newton iteration matrix for modified Newton that already holds the mesh stiffness before the load builds
+        up and stays right in coast (the forces are exact either way)
+    coast : the scenario loads the back flanks (load torque < 0)
     contact_position : ``None`` (every drive-flank slice acts at its pitch point) or a :class:`TabulatedStiffness`
         of the slices' load-weighted contact positions s̄_j(φ1) [m] along the transverse line of action from the
         pitch point (same mesh cycles per rad as ``stiffness``): the drive-flank contact point of slice j is then
@@ -300,6 +302,7 @@ class SlicedHalfMesh:
     spin_sign: float = 1.0
     compiled: bool = False
     jacobian_assumes_contact: bool = False
+    coast: bool = False
     contact_position: "TabulatedStiffness | None" = None
 
     def __post_init__(self):
@@ -617,7 +620,7 @@ class SlicedHalfMesh:
         return mesh_eval(np.asarray(q, float), np.asarray(q_t, float), pn1, pn2, on1, on2, self.L1, self.L2,
                          self.p_ref1, self.p_ref2, self._HX[0], self._HY[0], self._HX[1], self._HY[1],
                          *self._kernel_tables(), *gaps, want_jac, float(f_q), float(f_qt),
-                         bool(self.jacobian_assumes_contact))
+                         self.assume_mode)
 
     def _kernel_small(self, t, w, w_t, want_jac, f_q=1.0, f_qt=0.0):
         from gearbox_mbs.contact.mesh_kernel import mesh_eval_small
@@ -626,7 +629,7 @@ class SlicedHalfMesh:
         w = np.asarray(w, float)
         gaps = self._kernel_gaps(pn1 + w[5], pn2 + w[11])
         return mesh_eval_small(w, np.asarray(w_t, float), pn1, pn2, on1, on2, *self._kernel_tables(), *gaps,
-                               want_jac, float(f_q), float(f_qt), bool(self.jacobian_assumes_contact))
+                               want_jac, float(f_q), float(f_qt), self.assume_mode)
 
     def force(self, t, q, q_t) -> np.ndarray:
         """Generalised force (14,) on the node coordinates (Exudyn right-hand side) [N, N·m]."""
@@ -712,12 +715,26 @@ class SlicedHalfMesh:
         dQ_dw, dQ_dwt = self._small_jacobians(c, fr)
         return -(f_q * dQ_dw + f_qt * dQ_dwt)
 
+    @property
+    def assume_mode(self) -> int:
+        """The kernel's ``assume_contact``: 0 off, 1 (no load yet: drive flanks), 2 (coast: back flanks)."""
+        return (2 if self.coast else 1) if self.jacobian_assumes_contact else 0
+
     def _assumed_contact(self, c: dict) -> dict:
-        """The contact state ``c`` with every slice off its back flank in drive contact (Newton matrix only)."""
+        """The contact state ``c`` with every slice in contact on the flank that carries the load (Newton matrix
+        only): off its back flank in drive contact, or — when the back flanks carry more, or as much in coast —
+        off its drive flank in back contact."""
         c = dict(c)
-        c["ind"] = ~c["inb"]
-        c["kd"] = c["k"] * c["ind"]
-        c["Fd"] = c["kd"] * (c["d"] + self.damping_ratio_coef * c["d_t"])
+        cr = self.damping_ratio_coef
+        back, drive = -np.sum(c["Fb"]), np.sum(c["Fd"])
+        if back > drive or (self.coast and back >= drive):
+            c["inb"] = ~c["ind"]
+            c["kb"] = c["k"] * c["inb"]
+            c["Fb"] = c["kb"] * (c["db"] + cr * c["db_t"])
+        else:
+            c["ind"] = ~c["inb"]
+            c["kd"] = c["k"] * c["ind"]
+            c["Fd"] = c["kd"] * (c["d"] + cr * c["d_t"])
         return c
 
     def jacobian(self, t, q, q_t, f_q: float = 1.0, f_qt: float = 0.0) -> np.ndarray:

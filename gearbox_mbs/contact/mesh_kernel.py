@@ -87,8 +87,9 @@ def _contact_small(w, wt, phi1, om1, om2, B0, Bb, ktab, kslope, kcpr, has_fric, 
     """Q_w (12,) and, if ``want_jac``, ∂Q_w/∂w, ∂Q_w/∂w_t (12, 12) of one half-mesh in small-motion coordinates.
 
     Drive-flank rows B0 + s̄_j dB with the contact positions s̄_j(φ1) from ``ptab``/``pslope`` (zeros: the
-    pitch point). ``assume_contact``: the Jacobian treats every slice not on its back flank as in drive-flank
-    contact (a Newton iteration matrix that stays good while the load builds up; the force is exact either way)."""
+    pitch point). ``assume_contact`` (0 off, 1, 2): the Jacobian treats every slice as in contact on the flank
+    that carries the load — with none yet, the drive flanks (1) or the back flanks (2: coast) — a Newton
+    iteration matrix that stays good while the load builds up (the force is exact either way)."""
     k, dk = _lookup(ktab, kslope, kcpr, phi1)
     sb, dsb = _lookup(ptab, pslope, kcpr, phi1)
     S = B0.shape[0]
@@ -131,10 +132,18 @@ def _contact_small(w, wt, phi1, om1, om2, B0, Bb, ktab, kslope, kcpr, has_fric, 
     if not want_jac:
         return Qw, dQ, dQt
     if assume_contact:
-        for j in range(S):
-            ind[j] = 1.0 - inb[j]
-        kd = k * ind
-        Fd = kd * (d + cr * d_t)
+        # the flank that carries the load (the back flanks in coast), with no load yet the scenario's
+        # (assume_contact 2: coast); every other slice assumed in contact there
+        if -np.sum(Fb) > np.sum(Fd) or (assume_contact == 2 and -np.sum(Fb) >= np.sum(Fd)):
+            for j in range(S):
+                inb[j] = 1.0 - ind[j]
+            kb = k * inb
+            Fb = kb * (db + cr * db_t)
+        else:
+            for j in range(S):
+                ind[j] = 1.0 - inb[j]
+            kd = k * ind
+            Fd = kd * (d + cr * d_t)
     dFd = kd.reshape(S, 1) * B
     dFb = kb.reshape(S, 1) * Bb
     dFd_t = (cr * kd).reshape(S, 1) * B

@@ -34,7 +34,7 @@ from gearbox_mbs.inputs.solver import ROTATION_NODES
 from gearbox_mbs.inputs.train import FACE_TIE_FACTOR, GearTrain
 from gearbox_mbs.mbs.housing import add_housing
 from gearbox_mbs.mbs.laws import AxialTorque, CombinedLaw, SpeedDrive, TiltSpring
-from gearbox_mbs.mbs.lie_group import LieGroupNodes, NU_REF_Z, rotation_matrix
+from gearbox_mbs.mbs.lie_group import LieGroupNodes, NU_REF_Z
 from gearbox_mbs.mbs.shaft import nearest_node, node_positions, P_REF_Z, section_properties, ShaftDamping
 
 
@@ -305,7 +305,8 @@ def mesh_laws(train: GearTrain, scenario: Scenario, layout: TrainLayout, compile
             law = SlicedHalfMesh(hg, stiffness, gap, P_REF_Z, P_REF_Z, nominal_for(g1.shaft, g2.shaft),
                                  damping_ratio_coef=c_ratio, half_backlash=bn, mu=m.friction,
                                  s_eps=m.friction_smoothing, spin_sign=float(drive_sign), compiled=compiled,
-                                 jacobian_assumes_contact=True, contact_position=position)
+                                 jacobian_assumes_contact=True, coast=scenario.torque < 0,
+                                 contact_position=position)
             half_meshes.append(HalfMeshHandle(m.name, lab, law, layout.gear_half_nodes[(g1.name, lab)],
                                               layout.gear_half_nodes[(g2.name, lab)]))
     return half_meshes, float(f_mesh or 0.0)
@@ -413,8 +414,8 @@ def build_model(train: GearTrain, scenario: Scenario, housing=None, drive_freque
         x0, y0 = sh.axis_xy
         spin = [0, 0, ratios[sh.name] * om0]
         if lie:
-            # body-frame angular velocity R_refᵀ ω (the beam axis, local x, is global z)
-            w_body = list(rotation_matrix(P_REF_Z).T @ spin)
+            # body-frame angular velocity R_refᵀ ω: the spin about global z is about the beam axis, local x
+            w_body = [spin[2], 0.0, 0.0]
             nodes = [mbs.AddNode(eii.NodeRigidBodyRotVecLG(
                 referenceCoordinates=[x0, y0, float(zi)] + list(NU_REF_Z), initialVelocities=[0, 0, 0] + w_body,
                 visualization=eii.VNodeRigidBodyRotVecLG(show=False))) for zi in z]

@@ -32,14 +32,6 @@ def rotation_vector(p) -> np.ndarray:
     return 2.0 * np.arctan2(s, p[0]) * p[1:] / s
 
 
-def rotation_matrix(p) -> np.ndarray:
-    """Rotation matrix (3, 3) of unit Euler parameters ``p`` (4,)."""
-    p0, p1, p2, p3 = np.asarray(p, float)
-    return np.array([[p0 * p0 + p1 * p1 - p2 * p2 - p3 * p3, 2 * (p1 * p2 - p0 * p3), 2 * (p1 * p3 + p0 * p2)],
-                     [2 * (p1 * p2 + p0 * p3), p0 * p0 - p1 * p1 + p2 * p2 - p3 * p3, 2 * (p2 * p3 - p0 * p1)],
-                     [2 * (p1 * p3 - p0 * p2), 2 * (p2 * p3 + p0 * p1), p0 * p0 - p1 * p1 - p2 * p2 + p3 * p3]])
-
-
 #: rotation vector of the shaft nodes' reference rotation (beam axis local x onto global z): (0, −π/2, 0)
 NU_REF_Z = rotation_vector(P_REF_Z)
 

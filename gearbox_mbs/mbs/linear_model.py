@@ -401,7 +401,7 @@ class LinearForces:
                 P["ptab"][h, :pt.N + 1, :s], P["pslope"][h, :pt.N, :s] = pt.table, pt.slope
             P["hb"][h], P["cr"][h] = law.half_backlash, law.damping_ratio_coef
             P["ratios"][h] = lay.ratios[hm.node1[0]], lay.ratios[hm.node2[0]]
-        P["assume"] = bool(laws[0].jacobian_assumes_contact)
+        P["assume"] = laws[0].assume_mode
         return P
 
     def _kernel(self, t, q, q_t, want_jac, f_q=1.0, f_qt=0.0):

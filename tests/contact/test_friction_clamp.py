@@ -182,3 +182,39 @@ def test_friction_moments_from_explicit_contact_points():
     # action = reaction: the moments about the origin of the forces on both halves cancel
     M = Q1[3:6] + Q1[9:12] + np.cross(C1, Q1[0:3]) + np.cross(C2, Q1[6:9])
     np.testing.assert_allclose(M, 0.0, atol=1e-9 * F)
+
+
+@pytest.mark.parametrize("compiled", [False, pytest.param(True, marks=pytest.mark.slow)])
+def test_newton_matrix_assumes_contact_on_the_flank_that_carries_the_load(compiled):
+    # coast: the back flanks carry the load, two of five slices lifted off by a tilt. The Newton matrix
+    # (jacobian_assumes_contact) holds the mesh stiffness on the loaded flank for every slice — it equals the
+    # exact Jacobian of the state with all five slices on their back flanks (constant stiffness, no gap
+    # functions: the Jacobian depends on the contact set only); assuming drive contact there instead gave a
+    # matrix too stiff for the back-flank state
+    el = law(compiled=compiled)
+    el.jacobian_assumes_contact = True          # as the builders set it
+    bn = el.half_backlash
+    w, wt = spin_state(-2 * bn - 1e-6, 0.0)
+    w[3] += 3e-5
+    forces = el.channels_small(np.zeros(1), w[None], wt[None])["slice_force"][0]
+    assert np.sum(forces == 0.0) == 2 and np.all(forces[2:] < 0)
+    newton = el.jacobian_small(0.0, w, wt, 1.0, 0.3)
+    w_all, _ = spin_state(-2 * bn - 1e-5, 0.0)
+    exact = law(compiled=compiled)
+    exact.jacobian_assumes_contact = False
+    assert np.all(exact.channels_small(np.zeros(1), w_all[None], wt[None])["slice_force"][0] < 0)
+    np.testing.assert_allclose(newton, exact.jacobian_small(0.0, w_all, wt, 1.0, 0.3), rtol=1e-12, atol=1e-3)
+    # drive: slices off their drive flank are assumed there (unchanged)
+    w, wt = spin_state(1e-6, 0.0)
+    w[3] += 3e-5
+    w_drive, _ = spin_state(1e-5, 0.0)
+    np.testing.assert_allclose(el.jacobian_small(0.0, w, wt, 1.0, 0.3),
+                               exact.jacobian_small(0.0, w_drive, wt, 1.0, 0.3), rtol=1e-12, atol=1e-3)
+    # no load yet (every slice free): the drive flanks, or the back flanks for a coast scenario — the first
+    # Jacobian of a run, which the linear formulation keeps (a coast run took 4.6 iterations per step on it)
+    free, _ = spin_state(-bn, 0.0)
+    np.testing.assert_allclose(el.jacobian_small(0.0, free, wt, 1.0, 0.3),
+                               exact.jacobian_small(0.0, w_drive, wt, 1.0, 0.3), rtol=1e-12, atol=1e-3)
+    el.coast = True
+    np.testing.assert_allclose(el.jacobian_small(0.0, free, wt, 1.0, 0.3),
+                               exact.jacobian_small(0.0, w_all, wt, 1.0, 0.3), rtol=1e-12, atol=1e-3)

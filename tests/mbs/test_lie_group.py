@@ -7,7 +7,7 @@ import pytest
 from scipy.spatial.transform import Rotation
 
 from gearbox_mbs.mbs.laws import AxialTorque
-from gearbox_mbs.mbs.lie_group import euler_parameter_coordinates, LieGroupNodes, NU_REF_Z, rotation_matrix
+from gearbox_mbs.mbs.lie_group import euler_parameter_coordinates, LieGroupNodes, NU_REF_Z
 from gearbox_mbs.mbs.shaft import _ep_g, P_REF_Z
 
 RNG = np.random.default_rng(4)
@@ -35,8 +35,11 @@ def test_euler_parameters_are_scipys_quaternion_of_the_rotation_vector():
         ref = quat(Rotation.from_rotvec(NU_REF_Z + q[k, 3:]))
         assert np.allclose(p if p[0] >= 0 else -p, ref, atol=1e-13)
         np.testing.assert_allclose(q7[k, :3], q[k, :3])
-    # the reference rotation maps the beam axis (local x) onto global z
-    np.testing.assert_allclose(rotation_matrix(P_REF_Z) @ [1, 0, 0], [0, 0, 1], atol=1e-15)
+    # the reference rotation maps the beam axis (local x) onto global z, so a spin about global z is one about
+    # local x in the body frame (the builder's initial angular velocity)
+    R_ref = Rotation.from_rotvec(NU_REF_Z).as_matrix()
+    np.testing.assert_allclose(R_ref @ [1, 0, 0], [0, 0, 1], atol=1e-15)
+    np.testing.assert_allclose(R_ref.T @ [0, 0, 7.0], [7.0, 0, 0], atol=1e-14)
 
 
 def test_tangent_map_is_the_derivative_along_a_body_frame_increment_and_maps_omega():

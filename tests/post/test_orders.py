@@ -133,14 +133,21 @@ def test_speed_profile_of_a_noisy_near_constant_speed_keeps_the_ends_of_the_demo
     assert np.max(np.abs(sp.speed_hz / f - 1)) < 5e-5
 
 
+def run_up_through_a_resonance(depth, f_res_hz, width_hz):
+    """The 8 → 12 Hz run-up (t, speed [Hz], signal) whose 1×GMF line a resonance takes down by ``depth`` around
+    the speed ``f_res_hz`` (Gaussian in speed, ``width_hz``), 2×GMF 0.5, order 26 0.1, noise σ 0.02."""
+    t, f, th = run_up()
+    a1 = 1.0 - depth * np.exp(-((f - f_res_hz) / width_hz) ** 2)
+    x = a1 * np.cos(2 * np.pi * Z * th) + 0.5 * np.cos(2 * np.pi * 2 * Z * th) \
+        + 0.1 * np.cos(2 * np.pi * (Z + 1) * th) + np.random.default_rng(2).normal(0.0, 0.02, t.size)
+    return t, f, x
+
+
 def test_speed_profile_survives_a_resonance_that_swallows_the_tracked_line():
     # the 8 → 12 Hz run-up with its 1×GMF line nearly gone around 10 Hz (down to 2 %: an anti-resonance of the
     # transfer path) and 2×GMF at 0.5 beside it: the line's harmonics in the demodulation keep the speed within
     # 0.1 % of the analytic one everywhere; the line alone loses it there (> 1 %)
-    t, f, th = run_up()
-    a1 = 1.0 - 0.98 * np.exp(-((f - 10.0) / 0.4) ** 2)
-    x = a1 * np.cos(2 * np.pi * Z * th) + 0.5 * np.cos(2 * np.pi * 2 * Z * th) \
-        + 0.1 * np.cos(2 * np.pi * (Z + 1) * th) + np.random.default_rng(2).normal(0.0, 0.02, t.size)
+    t, f, x = run_up_through_a_resonance(0.98, 10.0, 0.4)
     both = sig.estimate_speed_profile(x, FS, Z, (7.0, 13.0))
     alone = sig.estimate_speed_profile(x, FS, Z, (7.0, 13.0), harmonics=1)
     assert np.max(np.abs(both.speed_hz / f - 1)) < 1e-3
@@ -168,10 +175,7 @@ def test_speed_profile_follows_a_resonance_crossed_near_the_record_start():
     # noise σ 0.02): with constant amplitudes in the end window the start read 0.032 % off; the tracked harmonics'
     # magnitude envelopes there follow the dip: every sample within 0.025 % (0.012 % measured). Reference: the
     # analytic speed
-    t, f, th = run_up()
-    a1 = 1.0 - 0.9 * np.exp(-((f - 8.33) / 0.15) ** 2)
-    x = a1 * np.cos(2 * np.pi * Z * th) + 0.5 * np.cos(2 * np.pi * 2 * Z * th) \
-        + 0.1 * np.cos(2 * np.pi * (Z + 1) * th) + np.random.default_rng(2).normal(0.0, 0.02, t.size)
+    t, f, x = run_up_through_a_resonance(0.9, 8.33, 0.15)
     sp = sig.estimate_speed_profile(x, FS, Z, (7.0, 13.0))
     assert np.max(np.abs(sp.speed_hz / f - 1)) < 2.5e-4
 
