@@ -59,7 +59,7 @@ def scenario(level: str = "coarse") -> Scenario:
     t_end, ramp, steady = _TIME[level]
     return Scenario(name=f"power-split-{level}", speed_rpm=seed.INPUT_SPEED_RPM, torque=TOTAL_OUTPUT_TORQUE,
                     torque_ramp_s=ramp, t_end=t_end, steady_start=steady,
-                    solver=SolverSettings(jacobian_every_step=True, steps_per_mesh=_STEPS[level]))
+                    solver=SolverSettings(steps_per_mesh=_STEPS[level]))
 
 
 if __name__ == "__main__":
