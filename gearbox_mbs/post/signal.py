@@ -1686,18 +1686,26 @@ def _envelope_columns(u, lines):
     return (lines.T[:, :, None] * P[:, None, :]).reshape(u.size, -1)
 
 
+def _lines_fit(y, th, orders, g, u, n_env):
+    """The lines ``orders`` on the angle ``th`` [rev] with magnitude envelopes ``g`` (rows, lines) fitted to
+    ``y`` by least squares: the columns A = [g cos, g sin], the amplitudes, the model's derivative by an angle
+    change ∂x/∂δ and by the first ``n_env`` lines' envelope coefficients (:func:`_envelope_columns`)."""
+    ph = 2 * np.pi * orders[None, :] * th[:, None]
+    C, S = np.cos(ph), np.sin(ph)
+    A = np.concatenate([g * C, g * S], axis=1)
+    ab = np.linalg.lstsq(A, y, rcond=None)[0]
+    a, b = ab[:orders.size], ab[orders.size:]
+    dy = (2 * np.pi * orders[None, :] * g * (b[None, :] * C - a[None, :] * S)).sum(axis=1)
+    E = _envelope_columns(u, a[:n_env, None] * C[:, :n_env].T + b[:n_env, None] * S[:, :n_env].T)
+    return A, ab, dy, E
+
+
 def _end_degree(y, th, orders, u, degree, n_env=0):
     """The degree (1 … ``degree``) of an end window's angle correction polynomial by the Bayesian information
     criterion, m ln(RSS/m) + k ln m, on the fit linearised about no correction (one QR factorisation gives every
     nested model's residual). The slope at the window's end scatters ≈ 8× more at degree 7 than at 3
     (validation/field_data.md): a noisy record keeps a low degree, a clean one takes what its correction needs."""
-    ph = 2 * np.pi * orders[None, :] * th[:, None]
-    C, S = np.cos(ph), np.sin(ph)
-    A = np.concatenate([C, S], axis=1)
-    ab = np.linalg.lstsq(A, y, rcond=None)[0]
-    a, b = ab[:orders.size], ab[orders.size:]
-    dy = (2 * np.pi * orders[None, :] * (b[None, :] * C - a[None, :] * S)).sum(axis=1)
-    E = _envelope_columns(u, a[:n_env, None] * C[:, :n_env].T + b[:n_env, None] * S[:, :n_env].T)
+    A, ab, dy, E = _lines_fit(y, th, orders, np.ones((y.size, orders.size)), u, n_env)
     J = np.concatenate([A, E, dy[:, None] * u[:, None] ** np.arange(1, degree + 1)[None, :]], axis=1)
     q, _ = np.linalg.qr(J)
     proj = (q.T @ y) ** 2
@@ -1757,15 +1765,9 @@ def _refine_ends(x, fs: float, theta: np.ndarray, speed: np.ndarray, orders: np.
         p = np.zeros(d)
         e = np.zeros((n_env, END_ENVELOPE_DEGREE))
         for _ in range(steps):
-            ph = 2 * np.pi * orders[None, :] * (th + U @ p)[:, None]
-            C, S = np.cos(ph), np.sin(ph)
-            g = np.ones_like(C)
+            g = np.ones((y.size, orders.size))
             g[:, :n_env] += P @ e.T
-            A = np.concatenate([g * C, g * S], axis=1)
-            ab = np.linalg.lstsq(A, y, rcond=None)[0]
-            a, b = ab[:orders.size], ab[orders.size:]
-            dy = (2 * np.pi * orders[None, :] * g * (b[None, :] * C - a[None, :] * S)).sum(axis=1)   # ∂x/∂δ
-            E = _envelope_columns(u[rows], a[:n_env, None] * C[:, :n_env].T + b[:n_env, None] * S[:, :n_env].T)
+            A, ab, dy, E = _lines_fit(y, th + U @ p, orders, g, u[rows], n_env)
             J = np.concatenate([A, E, dy[:, None] * U], axis=1)
             step = np.linalg.lstsq(J, y - A @ ab, rcond=None)[0]
             n_fix = n_lin + E.shape[1]
