@@ -64,28 +64,25 @@ class LieGroupNodes:
 
     def __init__(self, law, n_nodes: int, nu_ref=NU_REF_Z, p_ref=P_REF_Z):
         self.law = law
-        self.n = int(n_nodes)
+        self.n = n = int(n_nodes)
         self.nu_ref = np.asarray(nu_ref, float)
         self.p_ref = np.asarray(p_ref, float)
+        # the pattern of T = diag(I₃, B) per node (7n × 6n): the identity, then B row-major
+        k = np.arange(n)[:, None]
+        self._t_rows = np.concatenate([(7 * k + np.arange(3)).ravel(),
+                                       (7 * k + 3 + np.repeat(np.arange(4), 3)[None, :]).ravel()])
+        self._t_cols = np.concatenate([(6 * k + np.arange(3)).ravel(),
+                                       (6 * k + 3 + np.tile(np.arange(3), 4)[None, :]).ravel()])
 
     def _ep(self, q, q_t):
-        from gearbox_mbs.mbs.lie_group_kernel import to_euler_parameters
-
-        q7, qt7, B = np.empty(7 * self.n), np.empty(7 * self.n), np.empty((self.n, 4, 3))
-        to_euler_parameters(np.asarray(q, float), np.asarray(q_t, float), self.nu_ref, self.p_ref, q7, qt7, B)
-        return q7, qt7, B
+        q7, qt7, B = euler_parameter_coordinates(np.reshape(q, (self.n, 6)), np.reshape(q_t, (self.n, 6)),
+                                                 self.nu_ref, self.p_ref)
+        return q7.ravel(), qt7.ravel(), B
 
     def _transform(self, B):
         """T (7n × 6n, sparse) = diag(I₃, B) per node."""
-        k = np.arange(self.n)
-        rows = np.concatenate([(7 * k[:, None] + np.arange(3)).ravel(),
-                               (7 * k[:, None, None] + 3 + np.arange(4)[None, :, None]
-                                + 0 * np.arange(3)[None, None, :]).ravel()])
-        cols = np.concatenate([(6 * k[:, None] + np.arange(3)).ravel(),
-                               (6 * k[:, None, None] + 3 + 0 * np.arange(4)[None, :, None]
-                                + np.arange(3)[None, None, :]).ravel()])
         vals = np.concatenate([np.ones(3 * self.n), np.asarray(B).ravel()])
-        return sps.csr_matrix((vals, (rows, cols)), shape=(7 * self.n, 6 * self.n))
+        return sps.csr_matrix((vals, (self._t_rows, self._t_cols)), shape=(7 * self.n, 6 * self.n))
 
     def force(self, t, q, q_t) -> np.ndarray:
         from gearbox_mbs.mbs.lie_group_kernel import to_body_frame

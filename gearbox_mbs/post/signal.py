@@ -1651,6 +1651,16 @@ def _orders_present(x, fs: float, theta: np.ndarray, wanted: Sequence[float], re
     return np.array(out)
 
 
+def _end_windows(n: int, n_window: int):
+    """The two end windows of a record of ``n`` samples: (side, sample indices from the record's end inwards)
+    for side 0 (start) and 1 (end), and u (0 at the record's end, 1 at the window's inner end) with the taper that
+    is 1 over the window's outer half and falls to 0 over its inner half (cosine)."""
+    u = np.arange(n_window) / (n_window - 1)
+    taper = np.where(u <= 0.5, 1.0, 0.5 * (1.0 + np.cos(2 * np.pi * (u - 0.5))))
+    windows = [(0, np.arange(n_window)), (1, np.arange(n - 1, n - 1 - n_window, -1))]
+    return windows, u, taper
+
+
 def _other_lines_removed(x, fs: float, theta: np.ndarray, orders: np.ndarray, n_keep: int, n_window: int,
                          max_rows: int = 40000) -> np.ndarray:
     """``x`` with the lines ``orders[n_keep:]`` taken out within ``n_window`` samples of each end of the record:
@@ -1660,12 +1670,9 @@ def _other_lines_removed(x, fs: float, theta: np.ndarray, orders: np.ndarray, n_
     one side only and a line one order away leaks into the tracked line's phase; in the interior it is
     suppressed by the low-pass and stays."""
     out = np.array(x, dtype=float)
-    n = x.size
-    u = np.arange(n_window) / (n_window - 1)
-    blend = np.where(u <= 0.5, 1.0, 0.5 * (1.0 + np.cos(2 * np.pi * (u - 0.5))))
+    windows, _, blend = _end_windows(x.size, n_window)
     rows = np.arange(0, n_window, max(1, int(np.ceil(n_window / max_rows))))
-    for side in (0, 1):
-        idx = np.arange(n_window) if side == 0 else np.arange(n - 1, n - 1 - n_window, -1)
+    for _, idx in windows:
         ph = 2 * np.pi * orders[None, :] * theta[idx][:, None]
         A = np.concatenate([np.cos(ph), np.sin(ph)], axis=1)
         ab = np.linalg.lstsq(A[rows], x[idx[rows]], rcond=None)[0]
@@ -1700,12 +1707,12 @@ def _lines_fit(y, th, orders, g, u, n_env):
     return A, ab, dy, E
 
 
-def _end_degree(y, th, orders, u, degree, n_env=0):
+def _end_degree(y, fit, u, degree):
     """The degree (1 … ``degree``) of an end window's angle correction polynomial by the Bayesian information
-    criterion, m ln(RSS/m) + k ln m, on the fit linearised about no correction (one QR factorisation gives every
-    nested model's residual). The slope at the window's end scatters ≈ 8× more at degree 7 than at 3
+    criterion, m ln(RSS/m) + k ln m, on the fit ``fit`` (:func:`_lines_fit`) linearised about no correction (one
+    QR factorisation gives every nested model's residual). The slope at the window's end scatters ≈ 8× more at degree 7 than at 3
     (validation/field_data.md): a noisy record keeps a low degree, a clean one takes what its correction needs."""
-    A, ab, dy, E = _lines_fit(y, th, orders, np.ones((y.size, orders.size)), u, n_env)
+    A, _, dy, E = fit
     J = np.concatenate([A, E, dy[:, None] * u[:, None] ** np.arange(1, degree + 1)[None, :]], axis=1)
     q, _ = np.linalg.qr(J)
     proj = (q.T @ y) ** 2
@@ -1749,25 +1756,26 @@ def _refine_ends(x, fs: float, theta: np.ndarray, speed: np.ndarray, orders: np.
     At most ``max_rows`` samples enter the fit (every k-th, the highest order kept below their Nyquist).
     Returns the speed and the largest correction relative to the speed [-]."""
     speed = speed.copy()
-    n = x.size
     largest = 0.0
-    u = np.arange(n_window) / (n_window - 1)
+    windows, u, blend = _end_windows(x.size, n_window)
     f_top = float(np.max(orders)) * float(np.max(np.abs(speed)))              # highest line [Hz]
     stride = max(1, min(int(np.ceil(n_window / max_rows)), int(fs / (2.5 * max(f_top, 1e-9)))))
     rows = np.arange(0, n_window, stride)
     n_lin = 2 * orders.size
-    for side in (0, 1):
-        idx = np.arange(n_window) if side == 0 else np.arange(n - 1, n - 1 - n_window, -1)
+    for side, idx in windows:
         y, th = x[idx[rows]], theta[idx[rows]]
-        d = _end_degree(y, th, orders, u[rows], degree, n_env)
+        fit = _lines_fit(y, th, orders, np.ones((y.size, orders.size)), u[rows], n_env)      # no correction yet
+        d = _end_degree(y, fit, u[rows], degree)
         U = u[rows, None] ** np.arange(1, d + 1)[None, :]
         P = u[rows, None] ** np.arange(1, END_ENVELOPE_DEGREE + 1)[None, :]
         p = np.zeros(d)
         e = np.zeros((n_env, END_ENVELOPE_DEGREE))
-        for _ in range(steps):
-            g = np.ones((y.size, orders.size))
-            g[:, :n_env] += P @ e.T
-            A, ab, dy, E = _lines_fit(y, th + U @ p, orders, g, u[rows], n_env)
+        for it in range(steps):
+            if it:
+                g = np.ones((y.size, orders.size))
+                g[:, :n_env] += P @ e.T
+                fit = _lines_fit(y, th + U @ p, orders, g, u[rows], n_env)
+            A, ab, dy, E = fit
             J = np.concatenate([A, E, dy[:, None] * U], axis=1)
             step = np.linalg.lstsq(J, y - A @ ab, rcond=None)[0]
             n_fix = n_lin + E.shape[1]
@@ -1780,7 +1788,6 @@ def _refine_ends(x, fs: float, theta: np.ndarray, speed: np.ndarray, orders: np.
             * (fs / (n_window - 1)) * (1.0 if side == 0 else -1.0)
         corr = dU @ p
         var = np.einsum("ij,jk,ik->i", dU, cov, dU)
-        blend = np.where(u <= 0.5, 1.0, 0.5 * (1.0 + np.cos(2 * np.pi * (u - 0.5))))
         # applied where it stands out of its own scatter: none within END_SIGNIFICANCE standard deviations of
         # zero, shrunk by 1 − (k σ / c)² beyond (positive-part shrinkage; a near-constant speed in a noisy record
         # keeps the demodulation's ends)
