@@ -75,9 +75,13 @@ class LieGroupNodes:
                                        (6 * k + 3 + np.tile(np.arange(3), 4)[None, :]).ravel()])
 
     def _ep(self, q, q_t):
-        q7, qt7, B = euler_parameter_coordinates(np.reshape(q, (self.n, 6)), np.reshape(q_t, (self.n, 6)),
-                                                 self.nu_ref, self.p_ref)
-        return q7.ravel(), qt7.ravel(), B
+        # the kernel called directly (not through euler_parameter_coordinates: its checks cost ≈ 5 µs a call, and
+        # this runs on every force call of every Newton iteration)
+        from gearbox_mbs.mbs.lie_group_kernel import to_euler_parameters
+
+        q7, qt7, B = np.empty(7 * self.n), np.empty(7 * self.n), np.empty((self.n, 4, 3))
+        to_euler_parameters(np.asarray(q, float), np.asarray(q_t, float), self.nu_ref, self.p_ref, q7, qt7, B)
+        return q7, qt7, B
 
     def _transform(self, B):
         """T (7n × 6n, sparse) = diag(I₃, B) per node."""
